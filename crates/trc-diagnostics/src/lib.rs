@@ -33,7 +33,7 @@ pub struct Label {
 pub struct Diagnostic {
     pub severity: Severity,
     /// A stable code such as `E0101`; documented in `docs/diagnostics.md`.
-    pub code: Option<String>,
+    pub code: Option<&'static str>,
     pub message: String,
     pub labels: Vec<Label>,
     /// Extra lines, printed as `= note: ...`.
@@ -61,8 +61,8 @@ impl Diagnostic {
         }
     }
 
-    pub fn with_code(mut self, code: &str) -> Self {
-        self.code = Some(code.to_string());
+    pub fn with_code(mut self, code: &'static str) -> Self {
+        self.code = Some(code);
         self
     }
 

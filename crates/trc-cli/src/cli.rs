@@ -1,0 +1,148 @@
+//! The command line, as clap derives it, and the dispatch to each command.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use trc_netlist::{Blend, EvalOptions, Mode, TNorm};
+
+use crate::{CmdResult, Failure};
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "trc",
+    version,
+    about = "Compile and run Teleo-Reactive programs, crisp or fuzzy, as EISA circuits",
+    long_about = "trc compiles Teleo-Reactive (T-R) programs (ordered `condition -> action` rules) \
+                  into flat EISA netlists and evaluates them, crisp or fuzzy.\n\n\
+                  PROGRAM is a `.tr` source or a netlist written by `trc compile` (RON or JSON).",
+    after_help = "Examples:\n  \
+                  trc compile programs/bar_grab.tr\n  \
+                  echo '{\"facing_midline_zone\":0.25}' | trc eval programs/bar_grab.tr --mode fuzzy"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Compile a program to its EISA netlist (RON or JSON).
+    #[command(after_help = "Examples:\n  \
+        trc compile programs/bar_grab.tr\n  \
+        trc compile programs/bar_grab.tr --format json -o bar_grab.json")]
+    Compile(CompileArgs),
+    /// Evaluate the circuit on percept frames: JSON lines on stdin, one result line each.
+    #[command(
+        after_help = "Each input line is a JSON object of percept values (numbers, or \
+        booleans for truth values); each output line is\n{\"active\":{RULE:ACTIVATION,...},\"commands\":{CHANNEL:VALUE,...}}.\n\n\
+        Example:\n  \
+        echo '{\"is_grabbing\":0,\"at_bar_center\":0,\"facing_bar\":0,\"on_bar_midline\":0,\"facing_midline_zone\":0.25}' \\\n    \
+        | trc eval programs/bar_grab.tr --mode fuzzy"
+    )]
+    Eval(EvalCmdArgs),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum NetlistFormat {
+    Ron,
+    Json,
+}
+
+#[derive(Debug, Args)]
+pub struct CompileArgs {
+    /// The `.tr` program (or a netlist, to convert between formats).
+    pub program: PathBuf,
+    /// Write the netlist here instead of stdout (written whole or not at all).
+    #[arg(short, long, value_name = "OUT")]
+    pub output: Option<PathBuf>,
+    /// The netlist's format.
+    #[arg(long, value_enum, default_value_t = NetlistFormat::Ron)]
+    pub format: NetlistFormat,
+    /// The entry sequence (default: the one marked `main`, else the only one).
+    #[arg(long, value_name = "NAME")]
+    pub entry: Option<String>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ModeArg {
+    Crisp,
+    Fuzzy,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum TNormArg {
+    Min,
+    Product,
+    Lukasiewicz,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum BlendArg {
+    Sum,
+    Average,
+    Max,
+}
+
+/// How the circuit is evaluated; shared by `eval`, `run` and `bench`.
+#[derive(Debug, Clone, Args)]
+pub struct EvalArgs {
+    /// Crisp cuts every truth value entering the circuit to 0 or 1; fuzzy passes them on.
+    #[arg(long, value_enum, default_value_t = ModeArg::Crisp)]
+    pub mode: ModeArg,
+    /// The T-norm for `&` and activations, with its dual S-norm for `|`.
+    #[arg(long, value_enum, default_value_t = TNormArg::Min)]
+    pub tnorm: TNormArg,
+    /// How contributions to one channel are combined.
+    #[arg(long, value_enum, default_value_t = BlendArg::Sum)]
+    pub blend: BlendArg,
+    /// Crisp threshold in (0, 1]: a truth value >= X counts as true.
+    #[arg(long, value_name = "X", default_value_t = 1.0)]
+    pub cut: f64,
+}
+
+impl EvalArgs {
+    pub fn options(&self) -> Result<EvalOptions, Failure> {
+        if !(self.cut > 0.0 && self.cut <= 1.0) {
+            return Err(Failure::message(format!(
+                "error: --cut {} is outside (0, 1]\n  = help: the cut is the truth value from which \
+                 a crisp condition counts as true; the default is 1.0",
+                self.cut
+            )));
+        }
+        Ok(EvalOptions {
+            mode: match self.mode {
+                ModeArg::Crisp => Mode::Crisp,
+                ModeArg::Fuzzy => Mode::Fuzzy,
+            },
+            tnorm: match self.tnorm {
+                TNormArg::Min => TNorm::Min,
+                TNormArg::Product => TNorm::Product,
+                TNormArg::Lukasiewicz => TNorm::Lukasiewicz,
+            },
+            blend: match self.blend {
+                BlendArg::Sum => Blend::Sum,
+                BlendArg::Average => Blend::Average,
+                BlendArg::Max => Blend::Max,
+            },
+            cut: self.cut,
+        })
+    }
+}
+
+#[derive(Debug, Args)]
+pub struct EvalCmdArgs {
+    /// The program: a `.tr` source or a compiled netlist.
+    pub program: PathBuf,
+    #[command(flatten)]
+    pub eval: EvalArgs,
+    /// The entry sequence (default: the one marked `main`, else the only one).
+    #[arg(long, value_name = "NAME")]
+    pub entry: Option<String>,
+}
+
+pub fn dispatch(cli: Cli) -> CmdResult {
+    match cli.command {
+        Command::Compile(args) => crate::cmd_compile::run(&args),
+        Command::Eval(args) => crate::cmd_eval::run(&args),
+    }
+}

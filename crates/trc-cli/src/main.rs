@@ -1,0 +1,92 @@
+//! `trc`: the command-line front end.
+//!
+//! Only this crate knows clap, reads files and renders diagnostics. Every
+//! command returns an exit code or a [`Failure`]; `main` maps them to the
+//! contract's exit codes (0 success, 1 bad input, 2 bad usage, 3 goal not
+//! reached) in one place.
+
+mod cli;
+mod cmd_compile;
+mod cmd_eval;
+mod program;
+mod report;
+
+use std::process::ExitCode;
+
+use clap::Parser;
+
+/// A command's failure on bad input, printed to stderr by `main`; exit code 1.
+#[derive(Debug)]
+pub enum Failure {
+    /// A message with no source text to point into (I/O, usage of values).
+    Message(String),
+    /// Diagnostics located in a text: a file, or one line of a stream.
+    Diagnostics {
+        name: String,
+        text: String,
+        first_line: usize,
+        diagnostics: Vec<trc_diagnostics::Diagnostic>,
+    },
+}
+
+impl Failure {
+    pub fn message(text: impl Into<String>) -> Self {
+        Failure::Message(text.into())
+    }
+
+    pub fn located(
+        name: impl Into<String>,
+        text: &str,
+        diagnostics: Vec<trc_diagnostics::Diagnostic>,
+    ) -> Self {
+        Failure::Diagnostics {
+            name: name.into(),
+            text: text.to_string(),
+            first_line: 1,
+            diagnostics,
+        }
+    }
+}
+
+pub type CmdResult = Result<ExitCode, Failure>;
+
+/// The compiler recurses over condition nesting (bounded by the parser's and
+/// lowering's limits); a large stack makes those limits, not the platform's
+/// default stack, the only bound.
+const STACK_SIZE: usize = 256 * 1024 * 1024;
+
+fn main() -> ExitCode {
+    let args = cli::Cli::parse();
+    let worker = std::thread::Builder::new()
+        .name("trc".into())
+        .stack_size(STACK_SIZE)
+        .spawn(move || cli::dispatch(args));
+    let result = match worker {
+        Ok(handle) => handle.join(),
+        Err(e) => {
+            eprintln!("error: cannot start the compiler thread: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    match result {
+        Ok(Ok(code)) => code,
+        Ok(Err(Failure::Message(message))) => {
+            eprintln!("{}", message.trim_end());
+            ExitCode::from(1)
+        }
+        Ok(Err(Failure::Diagnostics {
+            name,
+            text,
+            first_line,
+            diagnostics,
+        })) => {
+            report::emit(
+                &report::Source::at_line(name, &text, first_line),
+                &diagnostics,
+            );
+            ExitCode::from(1)
+        }
+        // A panic is a bug in trc; the panic hook has printed it.
+        Err(_) => ExitCode::from(101),
+    }
+}

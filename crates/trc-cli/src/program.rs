@@ -1,0 +1,102 @@
+//! Reading a PROGRAM argument (a `.tr` source or a compiled netlist) and
+//! writing outputs whole or not at all.
+
+use std::io::Write;
+use std::path::Path;
+
+use trc_diagnostics::{Diagnostic, offset_of};
+use trc_netlist::Netlist;
+
+use crate::Failure;
+
+/// Reads a file as UTF-8, with a located message on failure.
+pub fn read_text(path: &Path) -> Result<String, Failure> {
+    let bytes = std::fs::read(path)
+        .map_err(|e| Failure::message(format!("error: cannot read `{}`: {e}", path.display())))?;
+    String::from_utf8(bytes).map_err(|e| {
+        let offset = e.utf8_error().valid_up_to();
+        let text = String::from_utf8_lossy(e.as_bytes()).into_owned();
+        let d = Diagnostic::error("the file is not valid UTF-8")
+            .with_code("E0006")
+            .with_primary(offset..offset + 1, "invalid byte here")
+            .with_help("save the file as UTF-8");
+        Failure::located(path.display().to_string(), &text, vec![d])
+    })
+}
+
+/// Whether `text` at `path` is a netlist rather than `.tr` source: by
+/// extension, else by its first character (`(` for RON, `{` for JSON; no
+/// `.tr` file can start with either).
+fn is_netlist(path: &Path, text: &str) -> bool {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("ron" | "json") => true,
+        Some("tr") => false,
+        _ => matches!(text.trim_start().chars().next(), Some('(' | '{')),
+    }
+}
+
+/// Compiles or reads the program at `path`.
+pub fn load(path: &Path, entry: Option<&str>) -> Result<Netlist, Failure> {
+    let text = read_text(path)?;
+    let name = path.display().to_string();
+    if is_netlist(path, &text) {
+        let netlist = Netlist::from_text(&text).map_err(|e| {
+            let at = offset_of(&text, e.line.max(1), e.column.max(1));
+            let d = Diagnostic::error(format!("not a valid netlist: {}", e.message))
+                .with_code("E0007")
+                .with_primary(at..at, "here")
+                .with_help("netlists are written by `trc compile`; recompile the `.tr` program");
+            Failure::located(name.clone(), &text, vec![d])
+        })?;
+        if let Some(entry) = entry
+            && entry != netlist.entry
+        {
+            return Err(Failure::message(format!(
+                "error: `{name}` is a netlist compiled for entry `{}`, not `{entry}`\n  \
+                 = help: recompile the `.tr` program with `--entry {entry}`",
+                netlist.entry
+            )));
+        }
+        return Ok(netlist);
+    }
+    trc_netlist::compile(&text, entry).map_err(|diags| Failure::located(name, &text, diags))
+}
+
+/// Writes `content` to `path` whole or not at all (a temporary file renamed
+/// into place), or to stdout when `path` is `None`.
+pub fn write_output(path: Option<&Path>, content: &str) -> Result<(), Failure> {
+    let Some(path) = path else {
+        let mut out = std::io::stdout().lock();
+        return out
+            .write_all(content.as_bytes())
+            .and_then(|()| out.flush())
+            .or_else(ignore_broken_pipe);
+    };
+    let fail = |e: std::io::Error| {
+        Failure::message(format!("error: cannot write `{}`: {e}", path.display()))
+    };
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let file_name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = dir.join(format!(".{file_name}.trc-{}.tmp", std::process::id()));
+    let result = std::fs::write(&tmp, content).and_then(|()| std::fs::rename(&tmp, path));
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(fail(e));
+    }
+    Ok(())
+}
+
+/// A closed pipe (`trc ... | head`) ends output quietly, as other Unix tools do.
+pub fn ignore_broken_pipe(e: std::io::Error) -> Result<(), Failure> {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        Ok(())
+    } else {
+        Err(Failure::message(format!("error: cannot write output: {e}")))
+    }
+}

@@ -1,0 +1,224 @@
+//! Evaluating a netlist: crisp or fuzzy, with a choice of T-norm and blending.
+//!
+//! [`Evaluator`] is the reference evaluator: one pass over the gates in
+//! topological order into a value buffer allocated once, then per-channel
+//! blending. It does no hashing or string work per tick.
+
+use crate::ir::*;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Mode {
+    /// Every truth value entering the circuit is cut to 0 or 1.
+    #[default]
+    Crisp,
+    /// Truth values pass unchanged.
+    Fuzzy,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TNorm {
+    /// min(a, b), dual max(a, b).
+    #[default]
+    Min,
+    /// a·b, dual a + b − ab.
+    Product,
+    /// max(0, a + b − 1), dual min(1, a + b).
+    Lukasiewicz,
+}
+
+impl TNorm {
+    #[inline]
+    pub fn and(self, a: f64, b: f64) -> f64 {
+        match self {
+            TNorm::Min => a.min(b),
+            TNorm::Product => a * b,
+            TNorm::Lukasiewicz => (a + b - 1.0).max(0.0),
+        }
+    }
+
+    #[inline]
+    pub fn or(self, a: f64, b: f64) -> f64 {
+        match self {
+            TNorm::Min => a.max(b),
+            TNorm::Product => a + b - a * b,
+            TNorm::Lukasiewicz => (a + b).min(1.0),
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Blend {
+    /// Σ A·v, clamped to [−1, 1].
+    #[default]
+    Sum,
+    /// Σ A·v / Σ A; 0 when Σ A = 0.
+    Average,
+    /// A·v of the most activated contribution, the first in rule order on a tie.
+    Max,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EvalOptions {
+    pub mode: Mode,
+    pub tnorm: TNorm,
+    pub blend: Blend,
+    /// Crisp mode's threshold, in (0, 1]: a value ≥ cut becomes 1, else 0.
+    pub cut: f64,
+}
+
+impl Default for EvalOptions {
+    fn default() -> Self {
+        EvalOptions {
+            mode: Mode::Crisp,
+            tnorm: TNorm::Min,
+            blend: Blend::Sum,
+            cut: 1.0,
+        }
+    }
+}
+
+impl EvalOptions {
+    /// The crisp cut of a truth value entering the circuit (identity in fuzzy mode).
+    #[inline]
+    pub fn cut(&self, v: f64) -> f64 {
+        match self.mode {
+            Mode::Fuzzy => v,
+            Mode::Crisp => {
+                if v >= self.cut {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+}
+
+/// Evaluates one netlist tick after tick, reusing its buffers.
+#[derive(Debug, Clone)]
+pub struct Evaluator<'n> {
+    netlist: &'n Netlist,
+    options: EvalOptions,
+    values: Vec<f64>,
+    commands: Vec<f64>,
+    sum_a: Vec<f64>,
+    best_a: Vec<f64>,
+}
+
+impl<'n> Evaluator<'n> {
+    pub fn new(netlist: &'n Netlist, options: EvalOptions) -> Self {
+        let channels = netlist.channels.len();
+        Evaluator {
+            netlist,
+            options,
+            values: vec![0.0; netlist.nodes.len()],
+            commands: vec![0.0; channels],
+            sum_a: vec![0.0; channels],
+            best_a: vec![0.0; channels],
+        }
+    }
+
+    pub fn netlist(&self) -> &'n Netlist {
+        self.netlist
+    }
+
+    pub fn options(&self) -> EvalOptions {
+        self.options
+    }
+
+    /// Evaluates the circuit on `inputs` (one value per [`Netlist::inputs`],
+    /// already validated: truth values in [0, 1], numbers finite).
+    pub fn eval(&mut self, inputs: &[f64]) {
+        let opts = self.options;
+        let t = opts.tnorm;
+        for (i, node) in self.netlist.nodes.iter().enumerate() {
+            let v = match *node {
+                Node::Const(c) => opts.cut(c),
+                Node::Percept(p) => opts.cut(inputs[p as usize]),
+                Node::Member(p, mf) => opts.cut(mf.eval(inputs[p as usize])),
+                Node::Cmp(p, op, th) => {
+                    if op.holds(inputs[p as usize], th) {
+                        1.0
+                    } else {
+                        0.0
+                    }
+                }
+                Node::Not(a) => 1.0 - self.values[a as usize],
+                Node::Very(a) => {
+                    let x = self.values[a as usize];
+                    x * x
+                }
+                Node::Somewhat(a) => self.values[a as usize].sqrt(),
+                Node::And(a, b) => t.and(self.values[a as usize], self.values[b as usize]),
+                Node::Or(a, b) => t.or(self.values[a as usize], self.values[b as usize]),
+            };
+            self.values[i] = v;
+        }
+        self.blend();
+    }
+
+    fn blend(&mut self) {
+        let blend = self.options.blend;
+        self.commands.fill(0.0);
+        self.sum_a.fill(0.0);
+        self.best_a.fill(-1.0);
+        for out in &self.netlist.actions {
+            let a = self.values[self.netlist.blocks[out.block as usize].activate as usize];
+            let c = out.channel as usize;
+            match blend {
+                Blend::Sum | Blend::Average => {
+                    self.commands[c] += a * out.value;
+                    self.sum_a[c] += a;
+                }
+                Blend::Max => {
+                    if a > self.best_a[c] {
+                        self.best_a[c] = a;
+                        self.commands[c] = a * out.value;
+                    }
+                }
+            }
+        }
+        match blend {
+            Blend::Sum => {
+                for c in &mut self.commands {
+                    *c = c.clamp(-1.0, 1.0);
+                }
+            }
+            Blend::Average => {
+                for (c, &s) in self.commands.iter_mut().zip(&self.sum_a) {
+                    *c = if s > 0.0 { *c / s } else { 0.0 };
+                }
+            }
+            Blend::Max => {}
+        }
+    }
+
+    /// The value of gate `node` in the last evaluation.
+    pub fn value(&self, node: NodeId) -> f64 {
+        self.values[node as usize]
+    }
+
+    /// Block `block`'s activation in the last evaluation.
+    pub fn activation(&self, block: BlockId) -> f64 {
+        self.values[self.netlist.blocks[block as usize].activate as usize]
+    }
+
+    /// Every block with activation > 0, in rule order.
+    pub fn active(&self) -> impl Iterator<Item = (&'n EisaBlock, f64)> + '_ {
+        self.netlist
+            .blocks
+            .iter()
+            .map(|b| (b, self.values[b.activate as usize]))
+            .filter(|(_, a)| *a > 0.0)
+    }
+
+    /// The blended command of each channel, in [`Netlist::channels`] order.
+    pub fn commands(&self) -> &[f64] {
+        &self.commands
+    }
+
+    /// The entry sequence's goal condition K1 (after the crisp cut).
+    pub fn goal(&self) -> f64 {
+        self.values[self.netlist.goal as usize]
+    }
+}

@@ -1,0 +1,717 @@
+//! Lowering: a resolved program -> a flat EISA netlist.
+//!
+//! Every call site of a sequence becomes its own instance with its parameters
+//! substituted; predicates are inlined (memoised per argument list); each rule
+//! becomes one EISA block `Activate = T(E, K)`, `Quelch = T(E, !K)` whose
+//! Quelch enables the next block. Gates are hash-consed, so a sub-expression
+//! is computed once however often it is written, and folded where the result
+//! does not depend on the mode or T-norm (see [`Builder::mk`]).
+//!
+//! Instances are expanded with an explicit stack, not recursion, so a deep
+//! chain of sub-sequences cannot overflow the stack; condition nesting is
+//! bounded by [`MAX_DEPTH`].
+
+use std::collections::HashMap;
+
+use trc_diagnostics::{Diagnostic, Span};
+use trc_syntax::ast::*;
+
+use crate::ir::*;
+use crate::resolve::Program;
+
+/// The most sub-sequence instances one program may flatten into.
+pub const MAX_INSTANCES: usize = 100_000;
+/// The most EISA blocks (rules over all instances) one program may flatten into.
+pub const MAX_BLOCKS: usize = 2_000_000;
+/// The deepest nesting of parentheses and predicate calls within one condition.
+pub const MAX_DEPTH: usize = 1_000;
+
+/// A value bound to a parameter, with the argument that bound it.
+#[derive(Debug, Clone)]
+struct Bound {
+    value: ArgValue,
+    span: Span,
+}
+
+#[derive(Debug, Clone, Default)]
+struct Env<'a> {
+    params: &'a [Ident],
+    values: Vec<Bound>,
+    /// Where this instance or predicate call came from, for error notes.
+    context: Option<String>,
+}
+
+impl Env<'_> {
+    fn lookup(&self, name: &str) -> Option<&Bound> {
+        self.params
+            .iter()
+            .position(|p| p.name == name)
+            .map(|i| &self.values[i])
+    }
+}
+
+/// The hashable identity of a gate (f64 fields by their bits).
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+enum Key {
+    Const(u64),
+    Percept(InputId),
+    Member(InputId, u8, [u64; 4]),
+    Cmp(InputId, Compare, u64),
+    Not(NodeId),
+    Very(NodeId),
+    Somewhat(NodeId),
+    And(NodeId, NodeId),
+    Or(NodeId, NodeId),
+}
+
+fn key_of(node: &Node) -> Key {
+    match *node {
+        Node::Const(v) => Key::Const(v.to_bits()),
+        Node::Percept(i) => Key::Percept(i),
+        Node::Member(i, m) => {
+            let (tag, p) = match m {
+                Membership::Up(a, b) => (0, [a, b, 0.0, 0.0]),
+                Membership::Down(a, b) => (1, [a, b, 0.0, 0.0]),
+                Membership::Tri(a, b, c) => (2, [a, b, c, 0.0]),
+                Membership::Trap(a, b, c, d) => (3, [a, b, c, d]),
+            };
+            Key::Member(i, tag, p.map(f64::to_bits))
+        }
+        Node::Cmp(i, op, t) => Key::Cmp(i, op, t.to_bits()),
+        Node::Not(a) => Key::Not(a),
+        Node::Very(a) => Key::Very(a),
+        Node::Somewhat(a) => Key::Somewhat(a),
+        Node::And(a, b) => Key::And(a, b),
+        Node::Or(a, b) => Key::Or(a, b),
+    }
+}
+
+/// One instance being expanded: the sequence, its bindings, the next rule.
+struct Frame<'a> {
+    seq: &'a SeqDef,
+    env: Env<'a>,
+    instance: u32,
+    /// The caller's id and `/` (empty for the entry), plus the sequence's segment.
+    id_stem: String,
+    next_rule: usize,
+    enable: NodeId,
+}
+
+struct Builder<'a> {
+    program: &'a Program<'a>,
+    text: &'a str,
+    nodes: Vec<Node>,
+    interned: HashMap<Key, NodeId>,
+    inputs: Vec<Input>,
+    input_index: HashMap<String, InputId>,
+    channels: Vec<Channel>,
+    channel_index: HashMap<String, ChannelId>,
+    instances: Vec<Instance>,
+    blocks: Vec<EisaBlock>,
+    actions: Vec<ActionOutput>,
+    pred_memo: HashMap<(&'a str, Vec<MemoArg>), NodeId>,
+    zero: NodeId,
+    one: NodeId,
+}
+
+/// Lowers a resolved program; `text` is its source, for rule texts in the netlist.
+pub fn lower(program: &Program<'_>, text: &str) -> Result<Netlist, Vec<Diagnostic>> {
+    let mut b = Builder {
+        program,
+        text,
+        nodes: Vec::new(),
+        interned: HashMap::new(),
+        inputs: Vec::new(),
+        input_index: HashMap::new(),
+        channels: Vec::new(),
+        channel_index: HashMap::new(),
+        instances: Vec::new(),
+        blocks: Vec::new(),
+        actions: Vec::new(),
+        pred_memo: HashMap::new(),
+        zero: 0,
+        one: 0,
+    };
+    b.zero = b.push(Node::Const(0.0));
+    b.one = b.push(Node::Const(1.0));
+    b.expand().map_err(|d| vec![*d])?;
+    let goal = b.blocks[0].input;
+    Ok(Netlist {
+        format: FORMAT.to_string(),
+        version: VERSION,
+        entry: program.entry.name.name.clone(),
+        inputs: b.inputs,
+        nodes: b.nodes,
+        instances: b.instances,
+        blocks: b.blocks,
+        channels: b.channels,
+        actions: b.actions,
+        goal,
+    })
+}
+
+type Res<T> = Result<T, Box<Diagnostic>>;
+
+fn collapse_ws(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+impl<'a> Builder<'a> {
+    fn push(&mut self, node: Node) -> NodeId {
+        let key = key_of(&node);
+        if let Some(&id) = self.interned.get(&key) {
+            return id;
+        }
+        let id = self.nodes.len() as NodeId;
+        self.nodes.push(node);
+        self.interned.insert(key, id);
+        id
+    }
+
+    fn constant(&self, id: NodeId) -> Option<f64> {
+        match self.nodes[id as usize] {
+            Node::Const(v) if v == 0.0 || v == 1.0 => Some(v),
+            _ => None,
+        }
+    }
+
+    /// Adds a gate, folding what holds in every mode and for every T-norm:
+    /// 0 and 1 are fixed points of the crisp cut and identities or
+    /// annihilators of every T-norm and S-norm, and `!!x = x`. Fractional
+    /// constants are not folded, because crisp mode cuts them first.
+    /// Commutative gates order their operands, so `a & b` and `b & a` share.
+    fn mk(&mut self, node: Node) -> NodeId {
+        match node {
+            Node::Not(a) => {
+                if let Some(v) = self.constant(a) {
+                    return if v == 0.0 { self.one } else { self.zero };
+                }
+                if let Node::Not(inner) = self.nodes[a as usize] {
+                    return inner;
+                }
+                self.push(node)
+            }
+            Node::Very(a) | Node::Somewhat(a) if self.constant(a).is_some() => a,
+            Node::And(a, b) => match (self.constant(a), self.constant(b)) {
+                (Some(0.0), _) | (_, Some(0.0)) => self.zero,
+                (Some(_), _) => b,
+                (_, Some(_)) => a,
+                _ => self.push(Node::And(a.min(b), a.max(b))),
+            },
+            Node::Or(a, b) => match (self.constant(a), self.constant(b)) {
+                (Some(1.0), _) | (_, Some(1.0)) => self.one,
+                (Some(_), _) => b,
+                (_, Some(_)) => a,
+                _ => self.push(Node::Or(a.min(b), a.max(b))),
+            },
+            Node::Const(0.0) => self.zero,
+            Node::Const(1.0) => self.one,
+            other => self.push(other),
+        }
+    }
+
+    fn input(
+        &mut self,
+        name: &str,
+        args: Vec<ArgValue>,
+        kind: InputKind,
+        span: &Span,
+    ) -> Res<InputId> {
+        let k = key(name, &args);
+        if let Some(&id) = self.input_index.get(&k) {
+            let have = self.inputs[id as usize].kind;
+            if have != kind {
+                let (as_now, before) = match kind {
+                    InputKind::Number => ("a number", "a truth value"),
+                    InputKind::Truth => ("a truth value", "a number"),
+                };
+                return Err(Box::new(
+                    Diagnostic::error(format!(
+                        "percept `{k}` is used as {as_now} here and as {before} elsewhere"
+                    ))
+                    .with_code("E0116")
+                    .with_primary(span.clone(), format!("used as {as_now}"))
+                    .with_help(
+                        "a percept is either a truth value in [0, 1] or a number; \
+                         wrap a number in a membership function such as `up(x, 0, 1)`",
+                    ),
+                ));
+            }
+            return Ok(id);
+        }
+        let id = self.inputs.len() as InputId;
+        self.inputs.push(Input {
+            key: k.clone(),
+            name: name.to_string(),
+            args,
+            kind,
+        });
+        self.input_index.insert(k, id);
+        Ok(id)
+    }
+
+    fn channel(&mut self, k: String) -> ChannelId {
+        if let Some(&id) = self.channel_index.get(&k) {
+            return id;
+        }
+        let id = self.channels.len() as ChannelId;
+        self.channels.push(Channel { key: k.clone() });
+        self.channel_index.insert(k, id);
+        id
+    }
+
+    fn subst(&self, arg: &Arg, env: &Env<'_>) -> Bound {
+        match arg {
+            Arg::Number(v, span) => Bound {
+                value: ArgValue::Number(*v),
+                span: span.clone(),
+            },
+            Arg::Name(id) => match env.lookup(&id.name) {
+                Some(b) => b.clone(),
+                None => Bound {
+                    value: ArgValue::Name(id.name.clone()),
+                    span: id.span.clone(),
+                },
+            },
+        }
+    }
+
+    fn with_context(d: Diagnostic, env: &Env<'_>) -> Box<Diagnostic> {
+        Box::new(match &env.context {
+            Some(c) => d.with_note(c.clone()),
+            None => d,
+        })
+    }
+
+    /// A numeric argument: a literal, or a parameter bound to a number.
+    fn number(&self, arg: &Arg, env: &Env<'_>, what: &str) -> Res<f64> {
+        let bound = self.subst(arg, env);
+        match bound.value {
+            ArgValue::Number(v) => Ok(v),
+            ArgValue::Name(n) => Err(Self::with_context(
+                Diagnostic::error(format!(
+                    "expected a number for {what}, but it is bound to `{n}`"
+                ))
+                .with_code("E0117")
+                .with_primary(arg.span(), "needs a number")
+                .with_secondary(bound.span, "bound here")
+                .with_help("pass a number for this parameter"),
+                env,
+            )),
+        }
+    }
+
+    fn expand(&mut self) -> Res<()> {
+        let entry = self.program.entry;
+        let mut stack = vec![self.new_frame(entry, Env::default(), None, String::new())?];
+        while let Some(frame) = stack.last_mut() {
+            let Some(rule) = frame.seq.rules.get(frame.next_rule) else {
+                stack.pop();
+                continue;
+            };
+            frame.next_rule += 1;
+            let n = frame.next_rule;
+            let enable = frame.enable;
+            let instance = frame.instance;
+            let id = format!("{}.{n}", frame.id_stem);
+            let env = frame.env.clone();
+
+            let k = self.cond(&rule.cond, &env, 0)?;
+            let not_k = self.mk(Node::Not(k));
+            let quelch = self.mk(Node::And(enable, not_k));
+            let activate = self.mk(Node::And(enable, k));
+            if let Some(top) = stack.last_mut() {
+                top.enable = quelch;
+            }
+            if self.blocks.len() >= MAX_BLOCKS {
+                return Err(Box::new(limit_error("rules", MAX_BLOCKS, &rule.span)));
+            }
+            let block = self.blocks.len() as BlockId;
+            let (action_text, calls) = self.actions_of(rule, &env, block)?;
+            self.blocks.push(EisaBlock {
+                id: id.clone(),
+                instance,
+                enable,
+                input: k,
+                quelch,
+                activate,
+                condition: collapse_ws(&self.text[rule.cond.span.clone()]),
+                action: action_text,
+                span: (rule.span.start, rule.span.end),
+            });
+            self.instances[instance as usize].blocks.push(block);
+
+            // Sub-sequence instances are expanded before the next rule, so
+            // blocks come in depth-first rule order; pushed in reverse so the
+            // first call is expanded first.
+            let mut frames = Vec::with_capacity(calls.len());
+            let mut seen: HashMap<&str, usize> = HashMap::new();
+            for (seq, args, action) in calls {
+                let count = seen.entry(seq.name.name.as_str()).or_insert(0);
+                *count += 1;
+                let segment = if *count == 1 {
+                    seq.name.name.clone()
+                } else {
+                    format!("{}#{count}", seq.name.name)
+                };
+                let context = format!(
+                    "in sequence `{}` called by rule `{id}` ({})",
+                    seq.name.name,
+                    collapse_ws(&self.text[action.span.clone()])
+                );
+                let child_env = Env {
+                    params: &seq.params,
+                    values: args,
+                    context: Some(context),
+                };
+                let stem = format!("{id}/{segment}");
+                frames.push((seq, child_env, block, stem));
+            }
+            for (seq, env, block, stem) in frames.into_iter().rev() {
+                let f = self.new_frame(seq, env, Some((block, activate)), stem)?;
+                stack.push(f);
+            }
+        }
+        Ok(())
+    }
+
+    fn new_frame(
+        &mut self,
+        seq: &'a SeqDef,
+        env: Env<'a>,
+        caller: Option<(BlockId, NodeId)>,
+        stem: String,
+    ) -> Res<Frame<'a>> {
+        if self.instances.len() >= MAX_INSTANCES {
+            return Err(Box::new(limit_error(
+                "sub-sequence instances",
+                MAX_INSTANCES,
+                &seq.name.span,
+            )));
+        }
+        let instance = self.instances.len() as u32;
+        let enable = caller.map_or(self.one, |(_, a)| a);
+        let id_stem = if stem.is_empty() {
+            seq.name.name.clone()
+        } else {
+            stem
+        };
+        let prefix = match caller {
+            None => String::new(),
+            Some(_) => {
+                let cut = id_stem.rfind('/').map_or(0, |i| i + 1);
+                id_stem[..cut].to_string()
+            }
+        };
+        self.instances.push(Instance {
+            prefix,
+            seq: seq.name.name.clone(),
+            args: env.values.iter().map(|b| b.value.clone()).collect(),
+            caller: caller.map(|(b, _)| b),
+            enable,
+            blocks: Vec::new(),
+        });
+        Ok(Frame {
+            seq,
+            env,
+            instance,
+            id_stem,
+            next_rule: 0,
+            enable,
+        })
+    }
+
+    /// Records a rule's primitive outputs and returns its action text and the
+    /// sequences it calls, with their bound arguments.
+    #[allow(clippy::type_complexity)]
+    fn actions_of(
+        &mut self,
+        rule: &'a trc_syntax::ast::Rule,
+        env: &Env<'a>,
+        block: BlockId,
+    ) -> Res<(String, Vec<(&'a SeqDef, Vec<Bound>, &'a Action)>)> {
+        let list = match &rule.actions {
+            Actions::Nil(_) => return Ok(("nil".to_string(), Vec::new())),
+            Actions::List(list) => list,
+        };
+        let first = list.first().map_or(0, |a| a.span.start);
+        let last = list.last().map_or(0, |a| a.span.end);
+        let text = collapse_ws(&self.text[first..last]);
+        let mut calls = Vec::new();
+        for action in list {
+            let args: Vec<Bound> = action.args.iter().map(|a| self.subst(a, env)).collect();
+            if let Some(seq) = self.program.seq(&action.name.name) {
+                calls.push((seq, args, action));
+                continue;
+            }
+            let mut value = None;
+            let mut names = Vec::new();
+            for (bound, arg) in args.into_iter().zip(&action.args) {
+                match bound.value {
+                    ArgValue::Number(v) if value.is_none() => value = Some(v),
+                    ArgValue::Number(_) => {
+                        return Err(Self::with_context(
+                            Diagnostic::error(format!(
+                                "primitive action `{}` gets more than one number",
+                                action.name.name
+                            ))
+                            .with_code("E0119")
+                            .with_primary(arg.span(), "a second number")
+                            .with_secondary(bound.span, "bound here")
+                            .with_help("a primitive action takes one number, its value"),
+                            env,
+                        ));
+                    }
+                    name @ ArgValue::Name(_) => names.push(name),
+                }
+            }
+            let channel = self.channel(key(&action.name.name, &names));
+            self.actions.push(ActionOutput {
+                block,
+                channel,
+                value: value.unwrap_or(1.0),
+            });
+        }
+        Ok((text, calls))
+    }
+
+    fn cond(&mut self, cond: &'a Cond, env: &Env<'a>, depth: usize) -> Res<NodeId> {
+        if depth > MAX_DEPTH {
+            return Err(Self::with_context(
+                Diagnostic::error(format!(
+                    "condition nested more than {MAX_DEPTH} levels deep \
+                     (parentheses and predicate calls)"
+                ))
+                .with_code("E0120")
+                .with_primary(cond.span.clone(), "too deep")
+                .with_help("flatten the chain of predicates"),
+                env,
+            ));
+        }
+        Ok(match &cond.kind {
+            CondKind::Or(cs) | CondKind::And(cs) => {
+                let is_or = matches!(cond.kind, CondKind::Or(_));
+                let mut acc = self.cond(&cs[0], env, depth)?;
+                for c in &cs[1..] {
+                    let x = self.cond(c, env, depth)?;
+                    acc = self.mk(if is_or {
+                        Node::Or(acc, x)
+                    } else {
+                        Node::And(acc, x)
+                    });
+                }
+                acc
+            }
+            CondKind::Prefix { ops, operand } => {
+                let mut x = self.cond(operand, env, depth)?;
+                for (op, _) in ops.iter().rev() {
+                    x = self.mk(match op {
+                        PrefixOp::Not => Node::Not(x),
+                        PrefixOp::Very => Node::Very(x),
+                        PrefixOp::Somewhat => Node::Somewhat(x),
+                    });
+                }
+                x
+            }
+            CondKind::Paren(inner) => self.cond(inner, env, depth + 1)?,
+            CondKind::True => self.one,
+            CondKind::False => self.zero,
+            CondKind::Constant(v) => self.mk(Node::Const(*v)),
+            CondKind::Membership {
+                kind,
+                value,
+                params,
+            } => {
+                let mut points = [0.0; 4];
+                for (i, p) in params.iter().enumerate() {
+                    points[i] =
+                        self.number(p, env, &format!("a breakpoint of `{}`", kind.name()))?;
+                }
+                let n = kind.arity();
+                if points[..n].windows(2).any(|w| w[0] > w[1]) {
+                    return Err(Self::with_context(
+                        Diagnostic::error(format!(
+                            "the breakpoints of `{}` must not decrease",
+                            kind.name()
+                        ))
+                        .with_code("E0121")
+                        .with_primary(cond.span.clone(), "breakpoints out of order")
+                        .with_help(format!(
+                            "write them in increasing order; to fall instead of rise use `{}`",
+                            if *kind == MfKind::Down { "up" } else { "down" }
+                        )),
+                        env,
+                    ));
+                }
+                let [a, b, c, d] = points;
+                let mf = match kind {
+                    MfKind::Up => Membership::Up(a, b),
+                    MfKind::Down => Membership::Down(a, b),
+                    MfKind::Tri => Membership::Tri(a, b, c),
+                    MfKind::Trap => Membership::Trap(a, b, c, d),
+                };
+                match self.value(value, env)? {
+                    Operand::Number(x) => self.mk(Node::Const(mf.eval(x))),
+                    Operand::Input(i) => self.mk(Node::Member(i, mf)),
+                }
+            }
+            CondKind::Compare {
+                value,
+                op,
+                threshold,
+            } => {
+                let t = self.number(threshold, env, "a comparison's threshold")?;
+                let op = match op {
+                    CmpOp::Lt => Compare::Lt,
+                    CmpOp::Le => Compare::Le,
+                    CmpOp::Gt => Compare::Gt,
+                    CmpOp::Ge => Compare::Ge,
+                };
+                match self.value(value, env)? {
+                    Operand::Number(x) => {
+                        if op.holds(x, t) {
+                            self.one
+                        } else {
+                            self.zero
+                        }
+                    }
+                    Operand::Input(i) => self.mk(Node::Cmp(i, op, t)),
+                }
+            }
+            CondKind::Call(call) => self.call(call, env, depth)?,
+        })
+    }
+
+    fn call(&mut self, call: &'a Call, env: &Env<'a>, depth: usize) -> Res<NodeId> {
+        // A parameter stands for what it is bound to: a number is a fuzzy
+        // constant, a name is a percept or predicate of that name.
+        let (name, args, from_param) = match env.lookup(&call.name.name) {
+            Some(bound) => match &bound.value {
+                ArgValue::Number(v) => {
+                    if !(0.0..=1.0).contains(v) {
+                        return Err(Self::with_context(
+                            Diagnostic::error(format!(
+                                "parameter `{}` is used as a truth value but is bound to {v}",
+                                call.name.name
+                            ))
+                            .with_code("E0118")
+                            .with_primary(call.span.clone(), "a truth value must be in [0, 1]")
+                            .with_secondary(bound.span.clone(), "bound here")
+                            .with_help("pass a number between 0 and 1, or a percept's name"),
+                            env,
+                        ));
+                    }
+                    return Ok(self.mk(Node::Const(*v)));
+                }
+                ArgValue::Name(n) => (n.clone(), Vec::new(), Some(bound.span.clone())),
+            },
+            None => {
+                let args: Vec<Bound> = call.args.iter().map(|a| self.subst(a, env)).collect();
+                (call.name.name.clone(), args, None)
+            }
+        };
+        if let Some(pred) = self.program.pred(&name) {
+            if pred.params.len() != args.len() {
+                // Only reachable through a parameter bound to a predicate's name.
+                return Err(Self::with_context(
+                    Diagnostic::error(format!(
+                        "predicate `{name}` takes {} arguments, but is used through a \
+                         parameter without any",
+                        pred.params.len()
+                    ))
+                    .with_code("E0103")
+                    .with_primary(call.span.clone(), "no arguments here")
+                    .with_secondary(from_param.unwrap_or(call.span.clone()), "bound here")
+                    .with_help("pass a predicate without parameters, or a percept"),
+                    env,
+                ));
+            }
+            let memo_key: Vec<MemoArg> = args
+                .iter()
+                .map(|b| match &b.value {
+                    ArgValue::Number(v) => MemoArg::Number(v.to_bits()),
+                    ArgValue::Name(n) => MemoArg::Name(n.clone()),
+                })
+                .collect();
+            let memo_key = (pred.name.name.as_str(), memo_key);
+            if let Some(&id) = self.pred_memo.get(&memo_key) {
+                return Ok(id);
+            }
+            let inner = Env {
+                params: &pred.params,
+                values: args,
+                context: Some(format!(
+                    "in predicate `{}` used at {}",
+                    pred.name.name,
+                    collapse_ws(&self.text[call.span.clone()])
+                )),
+            };
+            let id = self.cond(&pred.body, &inner, depth + 1)?;
+            self.pred_memo.insert(memo_key, id);
+            return Ok(id);
+        }
+        let values: Vec<ArgValue> = args.into_iter().map(|b| b.value).collect();
+        let input = self.input(&name, values, InputKind::Truth, &call.span)?;
+        Ok(self.mk(Node::Percept(input)))
+    }
+
+    fn value(&mut self, value: &'a Value, env: &Env<'a>) -> Res<Operand> {
+        match value {
+            Value::Number(v, _) => Ok(Operand::Number(*v)),
+            Value::Call(call) => {
+                let (name, args) = match env.lookup(&call.name.name) {
+                    Some(bound) => match &bound.value {
+                        ArgValue::Number(v) => return Ok(Operand::Number(*v)),
+                        ArgValue::Name(n) => (n.clone(), Vec::new()),
+                    },
+                    None => (
+                        call.name.name.clone(),
+                        call.args.iter().map(|a| self.subst(a, env).value).collect(),
+                    ),
+                };
+                if self.program.items.contains_key(name.as_str()) {
+                    return Err(Self::with_context(
+                        Diagnostic::error(format!("`{name}` is a definition, not a number"))
+                            .with_code("E0108")
+                            .with_primary(call.span.clone(), "expected a numeric percept")
+                            .with_help(
+                                "membership functions and comparisons take numeric percepts",
+                            ),
+                        env,
+                    ));
+                }
+                Ok(Operand::Input(self.input(
+                    &name,
+                    args,
+                    InputKind::Number,
+                    &call.span,
+                )?))
+            }
+        }
+    }
+}
+
+/// A predicate's argument, as a memo key (numbers by their bits).
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+enum MemoArg {
+    Number(u64),
+    Name(String),
+}
+
+enum Operand {
+    Number(f64),
+    Input(InputId),
+}
+
+fn limit_error(what: &str, limit: usize, span: &Span) -> Diagnostic {
+    Diagnostic::error(format!(
+        "the program flattens into more than {limit} {what}"
+    ))
+    .with_code("E0122")
+    .with_primary(span.clone(), "expanding here when the limit was reached")
+    .with_note(
+        "every call of a sequence is its own circuit instance, so a sequence called from \
+         two rules of a sequence that is itself called twice is expanded four times",
+    )
+    .with_help("call the deeply nested sequences from fewer places, or merge their rules")
+}

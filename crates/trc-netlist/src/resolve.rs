@@ -1,0 +1,532 @@
+//! Name resolution: which names are predicates, sequences, parameters,
+//! percepts and primitive actions; arity; recursion; the entry sequence.
+//!
+//! Everything that can be checked once per definition is checked here, so
+//! that lowering (once per instance) only meets errors that depend on the
+//! values bound to parameters.
+
+use std::collections::HashMap;
+
+use trc_diagnostics::{Diagnostic, nearest_names, quote_list};
+use trc_syntax::ast::*;
+
+/// A definition the program names.
+#[derive(Debug, Clone, Copy)]
+pub enum ItemRef<'a> {
+    Pred(&'a PredDef),
+    Seq(&'a SeqDef),
+}
+
+impl<'a> ItemRef<'a> {
+    fn params(self) -> &'a [Ident] {
+        match self {
+            ItemRef::Pred(p) => &p.params,
+            ItemRef::Seq(s) => &s.params,
+        }
+    }
+
+    fn kind(self) -> &'static str {
+        match self {
+            ItemRef::Pred(_) => "predicate",
+            ItemRef::Seq(_) => "sequence",
+        }
+    }
+}
+
+/// A parsed file whose names have been checked, with its entry sequence.
+#[derive(Debug)]
+pub struct Program<'a> {
+    pub file: &'a File,
+    pub items: HashMap<&'a str, ItemRef<'a>>,
+    pub entry: &'a SeqDef,
+}
+
+impl<'a> Program<'a> {
+    pub fn pred(&self, name: &str) -> Option<&'a PredDef> {
+        match self.items.get(name) {
+            Some(ItemRef::Pred(p)) => Some(p),
+            _ => None,
+        }
+    }
+
+    pub fn seq(&self, name: &str) -> Option<&'a SeqDef> {
+        match self.items.get(name) {
+            Some(ItemRef::Seq(s)) => Some(s),
+            _ => None,
+        }
+    }
+}
+
+/// Resolves names and picks the entry: `entry` if given, else the `main`
+/// sequence, else the only sequence.
+pub fn resolve<'a>(file: &'a File, entry: Option<&str>) -> Result<Program<'a>, Vec<Diagnostic>> {
+    let mut errors = Vec::new();
+    let mut items: HashMap<&'a str, ItemRef<'a>> = HashMap::new();
+    for item in &file.items {
+        let r = match item {
+            Item::Pred(p) => ItemRef::Pred(p),
+            Item::Seq(s) => ItemRef::Seq(s),
+        };
+        let name = item.name();
+        if let Some(prev) = items.get(name.name.as_str()) {
+            let prev_name = match prev {
+                ItemRef::Pred(p) => &p.name,
+                ItemRef::Seq(s) => &s.name,
+            };
+            errors.push(
+                Diagnostic::error(format!("`{}` is defined more than once", name.name))
+                    .with_code("E0101")
+                    .with_primary(name.span.clone(), "defined again here")
+                    .with_secondary(prev_name.span.clone(), "first defined here")
+                    .with_help("give each predicate and sequence its own name"),
+            );
+            continue;
+        }
+        items.insert(name.name.as_str(), r);
+    }
+
+    let mut checker = Checker {
+        items: &items,
+        errors: &mut errors,
+        edges: Vec::new(),
+    };
+    for item in &file.items {
+        checker.check_item(item);
+    }
+    let edges = std::mem::take(&mut checker.edges);
+    find_cycles(file, &items, &edges, &mut errors);
+
+    let entry = pick_entry(file, &items, entry, &mut errors);
+    match entry {
+        Some(entry) if errors.is_empty() => Ok(Program { file, items, entry }),
+        _ => Err(errors),
+    }
+}
+
+fn pick_entry<'a>(
+    file: &'a File,
+    items: &HashMap<&'a str, ItemRef<'a>>,
+    entry: Option<&str>,
+    errors: &mut Vec<Diagnostic>,
+) -> Option<&'a SeqDef> {
+    let seqs: Vec<&SeqDef> = file
+        .items
+        .iter()
+        .filter_map(|i| match i {
+            Item::Seq(s) => Some(s),
+            Item::Pred(_) => None,
+        })
+        .collect();
+    let chosen = if let Some(name) = entry {
+        match items.get(name) {
+            Some(ItemRef::Seq(s)) => Some(*s),
+            _ => {
+                let names: Vec<&str> = seqs.iter().map(|s| s.name.name.as_str()).collect();
+                let near = nearest_names(name, names.iter().copied());
+                let mut d = Diagnostic::error(format!("entry sequence `{name}` is not defined"))
+                    .with_code("E0114")
+                    .with_primary(0..0, "in this file");
+                d = if near.is_empty() {
+                    d.with_help(format!(
+                        "the sequences here are {}",
+                        quote_list(&names[..names.len().min(8)])
+                    ))
+                } else {
+                    d.with_help(format!("did you mean {}?", quote_list(&near)))
+                };
+                errors.push(d);
+                return None;
+            }
+        }
+    } else {
+        let mains: Vec<&SeqDef> = seqs.iter().copied().filter(|s| s.main.is_some()).collect();
+        match (mains.len(), seqs.len()) {
+            (1, _) => Some(mains[0]),
+            (0, 1) => Some(seqs[0]),
+            (0, 0) => {
+                errors.push(
+                    Diagnostic::error("the program has no sequence to run")
+                        .with_code("E0111")
+                        .with_primary(0..0, "no `seq` in this file")
+                        .with_help("add `main seq NAME { condition -> action; ... }`"),
+                );
+                return None;
+            }
+            (0, _) => {
+                let names: Vec<&str> = seqs.iter().map(|s| s.name.name.as_str()).collect();
+                errors.push(
+                    Diagnostic::error("several sequences and none is marked `main`")
+                        .with_code("E0113")
+                        .with_primary(seqs[0].name.span.clone(), "which one runs?")
+                        .with_help(format!(
+                            "mark one `main seq`, or pass `--entry NAME` (one of {})",
+                            quote_list(&names[..names.len().min(8)])
+                        )),
+                );
+                return None;
+            }
+            _ => {
+                let mut d = Diagnostic::error("more than one sequence is marked `main`")
+                    .with_code("E0112")
+                    .with_primary(mains[1].main.clone().unwrap_or(0..0), "second `main`")
+                    .with_help("keep `main` on one sequence; `--entry NAME` picks another");
+                d = d.with_secondary(mains[0].main.clone().unwrap_or(0..0), "first `main`");
+                errors.push(d);
+                return None;
+            }
+        }
+    };
+    let seq = chosen?;
+    if !seq.params.is_empty() {
+        errors.push(
+            Diagnostic::error(format!(
+                "the entry sequence `{}` takes parameters, but nothing calls it to bind them",
+                seq.name.name
+            ))
+            .with_code("E0115")
+            .with_primary(seq.name.span.clone(), "entry sequence with parameters")
+            .with_help("make a parameterless `main seq` that calls it with arguments"),
+        );
+        return None;
+    }
+    Some(seq)
+}
+
+/// A call from one definition to another, for the recursion check.
+struct Edge<'a> {
+    from: &'a str,
+    to: &'a str,
+    span: Span,
+}
+
+struct Checker<'a, 'e> {
+    items: &'e HashMap<&'a str, ItemRef<'a>>,
+    errors: &'e mut Vec<Diagnostic>,
+    edges: Vec<Edge<'a>>,
+}
+
+impl<'a> Checker<'a, '_> {
+    fn check_item(&mut self, item: &'a Item) {
+        let (name, params) = match item {
+            Item::Pred(p) => (&p.name, &p.params),
+            Item::Seq(s) => (&s.name, &s.params),
+        };
+        for (i, p) in params.iter().enumerate() {
+            if let Some(prev) = params[..i].iter().find(|q| q.name == p.name) {
+                self.errors.push(
+                    Diagnostic::error(format!("parameter `{}` is declared twice", p.name))
+                        .with_code("E0102")
+                        .with_primary(p.span.clone(), "declared again here")
+                        .with_secondary(prev.span.clone(), "first declared here")
+                        .with_help("give each parameter its own name"),
+                );
+            }
+        }
+        let scope = Scope {
+            owner: name.name.as_str(),
+            params,
+        };
+        match item {
+            Item::Pred(p) => self.cond(&scope, &p.body),
+            Item::Seq(s) => {
+                for rule in &s.rules {
+                    self.cond(&scope, &rule.cond);
+                    if let Actions::List(actions) = &rule.actions {
+                        for a in actions {
+                            self.action(&scope, a);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    fn arity(&mut self, target: ItemRef<'a>, name: &Ident, args: &[Arg], span: &Span) {
+        let want = target.params().len();
+        if args.len() != want {
+            let decl = match target {
+                ItemRef::Pred(p) => &p.name,
+                ItemRef::Seq(s) => &s.name,
+            };
+            let names: Vec<&str> = target.params().iter().map(|p| p.name.as_str()).collect();
+            self.errors.push(
+                Diagnostic::error(format!(
+                    "{} `{}` takes {} argument{}, but {} {} given",
+                    target.kind(),
+                    name.name,
+                    want,
+                    if want == 1 { "" } else { "s" },
+                    args.len(),
+                    if args.len() == 1 { "was" } else { "were" }
+                ))
+                .with_code("E0103")
+                .with_primary(span.clone(), "wrong number of arguments")
+                .with_secondary(decl.span.clone(), "defined here")
+                .with_help(if want == 0 {
+                    format!("write `{}` without arguments", name.name)
+                } else {
+                    format!("write `{}({})`", name.name, names.join(", "))
+                }),
+            );
+        }
+    }
+
+    fn action(&mut self, scope: &Scope<'a, '_>, action: &'a Action) {
+        let name = &action.name;
+        if scope.is_param(&name.name) {
+            self.errors.push(
+                Diagnostic::error(format!("parameter `{}` is used as an action", name.name))
+                    .with_code("E0105")
+                    .with_primary(name.span.clone(), "a parameter, not an action")
+                    .with_help("parameters pass values: use them as arguments, e.g. `move(speed)`"),
+            );
+            return;
+        }
+        match self.items.get(name.name.as_str()).copied() {
+            Some(ItemRef::Pred(_)) => self.errors.push(
+                Diagnostic::error(format!("predicate `{}` is used as an action", name.name))
+                    .with_code("E0104")
+                    .with_primary(name.span.clone(), "a predicate is a condition")
+                    .with_help("conditions go left of `->`; actions are primitives or sequences"),
+            ),
+            Some(target @ ItemRef::Seq(_)) => {
+                self.arity(target, name, &action.args, &action.span);
+                self.edges.push(Edge {
+                    from: scope.owner,
+                    to: self.name_of(target),
+                    span: name.span.clone(),
+                });
+            }
+            None => {
+                let numbers = action
+                    .args
+                    .iter()
+                    .filter(|a| matches!(a, Arg::Number(..)))
+                    .count();
+                if numbers > 1 {
+                    self.errors.push(
+                        Diagnostic::error(format!(
+                            "primitive action `{}` has {numbers} numeric arguments",
+                            name.name
+                        ))
+                        .with_code("E0119")
+                        .with_primary(action.span.clone(), "at most one number")
+                        .with_help(
+                            "a primitive action takes one number (its value, default 1) \
+                             and any names (which select its channel)",
+                        ),
+                    );
+                }
+            }
+        }
+        for arg in &action.args {
+            self.arg(scope, arg);
+        }
+    }
+
+    fn name_of(&self, target: ItemRef<'a>) -> &'a str {
+        match target {
+            ItemRef::Pred(p) => p.name.name.as_str(),
+            ItemRef::Seq(s) => s.name.name.as_str(),
+        }
+    }
+
+    /// Arguments need no check: a name that is not a parameter is a literal name.
+    fn arg(&mut self, _scope: &Scope<'a, '_>, _arg: &Arg) {}
+
+    /// A position that must hold a number: a literal or a parameter.
+    fn number_arg(&mut self, scope: &Scope<'a, '_>, arg: &Arg, what: &str) {
+        if let Arg::Name(id) = arg
+            && !scope.is_param(&id.name)
+        {
+            self.errors.push(
+                Diagnostic::error(format!("expected a number for {what}, found `{}`", id.name))
+                    .with_code("E0109")
+                    .with_primary(id.span.clone(), "not a number or a parameter")
+                    .with_help(format!(
+                        "write a number such as `1.5`, or declare `{}` as a parameter",
+                        id.name
+                    )),
+            );
+        }
+    }
+
+    fn value(&mut self, scope: &Scope<'a, '_>, value: &'a Value) {
+        let Value::Call(call) = value else { return };
+        if scope.is_param(&call.name.name) {
+            self.no_param_args(call);
+            return;
+        }
+        if let Some(target) = self.items.get(call.name.name.as_str()).copied() {
+            self.errors.push(
+                Diagnostic::error(format!(
+                    "{} `{}` is used as a number",
+                    target.kind(),
+                    call.name.name
+                ))
+                .with_code("E0108")
+                .with_primary(call.span.clone(), "expected a numeric percept")
+                .with_help(
+                    "membership functions and comparisons take numeric percepts such as \
+                     `bar_distance`",
+                ),
+            );
+        }
+    }
+
+    fn no_param_args(&mut self, call: &Call) {
+        if !call.args.is_empty() {
+            self.errors.push(
+                Diagnostic::error(format!(
+                    "parameter `{}` cannot take arguments",
+                    call.name.name
+                ))
+                .with_code("E0107")
+                .with_primary(call.span.clone(), "a parameter with arguments")
+                .with_help("a parameter stands for one value; drop the arguments"),
+            );
+        }
+    }
+
+    fn cond(&mut self, scope: &Scope<'a, '_>, cond: &'a Cond) {
+        match &cond.kind {
+            CondKind::Or(cs) | CondKind::And(cs) => {
+                for c in cs {
+                    self.cond(scope, c);
+                }
+            }
+            CondKind::Prefix { operand, .. } => self.cond(scope, operand),
+            CondKind::Paren(inner) => self.cond(scope, inner),
+            CondKind::True | CondKind::False | CondKind::Constant(_) => {}
+            CondKind::Membership {
+                value,
+                params,
+                kind,
+            } => {
+                self.value(scope, value);
+                for p in params {
+                    self.number_arg(scope, p, &format!("a breakpoint of `{}`", kind.name()));
+                }
+            }
+            CondKind::Compare {
+                value, threshold, ..
+            } => {
+                self.value(scope, value);
+                self.number_arg(scope, threshold, "a comparison's threshold");
+            }
+            CondKind::Call(call) => {
+                if scope.is_param(&call.name.name) {
+                    self.no_param_args(call);
+                    return;
+                }
+                match self.items.get(call.name.name.as_str()).copied() {
+                    Some(ItemRef::Seq(_)) => self.errors.push(
+                        Diagnostic::error(format!(
+                            "sequence `{}` is used as a condition",
+                            call.name.name
+                        ))
+                        .with_code("E0106")
+                        .with_primary(call.span.clone(), "a sequence is an action")
+                        .with_help(
+                            "call sequences right of `->`; for a reusable condition write a \
+                             `pred`",
+                        ),
+                    ),
+                    Some(target @ ItemRef::Pred(_)) => {
+                        self.arity(target, &call.name, &call.args, &call.span);
+                        self.edges.push(Edge {
+                            from: scope.owner,
+                            to: self.name_of(target),
+                            span: call.name.span.clone(),
+                        });
+                    }
+                    None => {}
+                }
+                for arg in &call.args {
+                    self.arg(scope, arg);
+                }
+            }
+        }
+    }
+}
+
+struct Scope<'a, 'p> {
+    owner: &'a str,
+    params: &'p [Ident],
+}
+
+impl Scope<'_, '_> {
+    fn is_param(&self, name: &str) -> bool {
+        self.params.iter().any(|p| p.name == name)
+    }
+}
+
+/// Reports each cycle of calls once, naming it, at the call that closes it.
+/// Iterative depth-first search, so long call chains cannot overflow the stack.
+fn find_cycles<'a>(
+    file: &'a File,
+    items: &HashMap<&'a str, ItemRef<'a>>,
+    edges: &[Edge<'a>],
+    errors: &mut Vec<Diagnostic>,
+) {
+    let mut out: HashMap<&str, Vec<usize>> = HashMap::new();
+    for (i, e) in edges.iter().enumerate() {
+        out.entry(e.from).or_default().push(i);
+    }
+    #[derive(Clone, Copy, PartialEq)]
+    enum Color {
+        White,
+        Grey,
+        Black,
+    }
+    let mut color: HashMap<&str, Color> = items.keys().map(|k| (*k, Color::White)).collect();
+    for item in &file.items {
+        let root = item.name().name.as_str();
+        if color.get(root) != Some(&Color::White) {
+            continue;
+        }
+        // Stack of (node, next edge index); `path` mirrors the grey nodes.
+        let mut stack: Vec<(&str, usize)> = vec![(root, 0)];
+        color.insert(root, Color::Grey);
+        while let Some(&mut (node, ref mut next)) = stack.last_mut() {
+            let outs = out.get(node).map_or(&[][..], |v| v.as_slice());
+            if *next >= outs.len() {
+                color.insert(node, Color::Black);
+                stack.pop();
+                continue;
+            }
+            let edge = &edges[outs[*next]];
+            *next += 1;
+            match color.get(edge.to).copied().unwrap_or(Color::Black) {
+                Color::White => {
+                    color.insert(edge.to, Color::Grey);
+                    stack.push((edge.to, 0));
+                }
+                Color::Grey => {
+                    let start = stack.iter().position(|(n, _)| *n == edge.to).unwrap_or(0);
+                    let mut names: Vec<&str> = stack[start..].iter().map(|(n, _)| *n).collect();
+                    names.push(edge.to);
+                    let cycle = names.join(" -> ");
+                    let d = if names.len() == 2 {
+                        Diagnostic::error(format!("`{}` calls itself: {cycle}", edge.to))
+                    } else {
+                        Diagnostic::error(format!("recursive definitions: {cycle}"))
+                    };
+                    errors.push(
+                        d.with_code("E0110")
+                            .with_primary(edge.span.clone(), "this call closes the cycle")
+                            .with_note(
+                                "every call site is compiled into its own circuit instance, \
+                                 so a recursive program would be infinite",
+                            )
+                            .with_help(
+                                "T-R programs recurse through the world instead: let a lower \
+                                 rule's action make a higher rule's condition true",
+                            ),
+                    );
+                }
+                Color::Black => {}
+            }
+        }
+    }
+}

@@ -1,0 +1,13 @@
+//! The `.tr` language: grammar, syntax tree and parse diagnostics.
+//!
+//! [`parse`] turns source text into a [`File`] whose nodes carry byte spans,
+//! or into one [`Diagnostic`] located at the first error. This crate does no
+//! I/O and knows nothing of netlists, worlds or how diagnostics are printed.
+//! The grammar itself lives in `grammar/tr.pest` at the repository root.
+
+pub mod ast;
+mod parser;
+
+pub use ast::File;
+pub use parser::{MAX_NESTING, parse};
+pub use trc_diagnostics::{Diagnostic, Span};

@@ -1,0 +1,6 @@
+//! End-to-end tests of the `trc` binary and data-driven snapshot suites.
+//!
+//! One test binary with modules, as ripgrep does: each module drives the real
+//! binary through `CARGO_BIN_EXE_trc` or the libraries directly.
+
+mod util;
