@@ -132,6 +132,28 @@ pub fn lower(program: &Program<'_>, text: &str) -> Result<Netlist, Vec<Diagnosti
         zero: 0,
         one: 0,
     };
+    let count = instance_count(program);
+    if count > MAX_INSTANCES as u128 {
+        let entry = &program.entry.name;
+        let shown = if count == u128::MAX {
+            "more than 10^38".to_string()
+        } else {
+            count.to_string()
+        };
+        return Err(vec![
+            Diagnostic::error(format!(
+                "the program flattens into {shown} sub-sequence instances, more than the \
+                 limit of {MAX_INSTANCES}"
+            ))
+            .with_code("E0122")
+            .with_primary(entry.span.clone(), "expanding from this entry")
+            .with_note(
+                "every call of a sequence is its own circuit instance, so a sequence called \
+                 from two rules of a sequence that is itself called twice is expanded four times",
+            )
+            .with_help("call the deeply nested sequences from fewer places, or merge their rules"),
+        ]);
+    }
     b.zero = b.push(Node::Const(0.0));
     b.one = b.push(Node::Const(1.0));
     b.expand().map_err(|d| vec![*d])?;
@@ -696,6 +718,55 @@ impl<'a> Builder<'a> {
 enum MemoArg {
     Number(u64),
     Name(String),
+}
+
+/// How many instances the entry flattens into (saturating), computed over
+/// the call graph without expanding it: `n(s) = 1 + Σ n(callee)` over call sites.
+fn instance_count(program: &Program<'_>) -> u128 {
+    let mut memo: HashMap<&str, u128> = HashMap::new();
+    fn calls<'p>(program: &Program<'p>, seq: &'p SeqDef) -> Vec<&'p str> {
+        let mut out = Vec::new();
+        for rule in &seq.rules {
+            if let Actions::List(actions) = &rule.actions {
+                for a in actions {
+                    if program.seq(&a.name.name).is_some() {
+                        out.push(a.name.name.as_str());
+                    }
+                }
+            }
+        }
+        out
+    }
+    // Iterative post-order: resolution has rejected cycles, so this ends.
+    let mut stack = vec![program.entry.name.name.as_str()];
+    while let Some(&name) = stack.last() {
+        if memo.contains_key(name) {
+            stack.pop();
+            continue;
+        }
+        let Some(seq) = program.seq(name) else {
+            stack.pop();
+            continue;
+        };
+        let callees = calls(program, seq);
+        let pending: Vec<&str> = callees
+            .iter()
+            .copied()
+            .filter(|c| !memo.contains_key(c))
+            .collect();
+        if pending.is_empty() {
+            let total = callees
+                .iter()
+                .fold(1u128, |acc, c| acc.saturating_add(memo[c]));
+            memo.insert(name, total);
+            stack.pop();
+        } else {
+            stack.extend(pending);
+        }
+    }
+    memo.get(program.entry.name.name.as_str())
+        .copied()
+        .unwrap_or(1)
 }
 
 enum Operand {
