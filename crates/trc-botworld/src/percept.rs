@@ -1,0 +1,284 @@
+//! Percepts: resolved by name once, sensed every tick without string work.
+
+use crate::World;
+use crate::geometry::{bearing, disc_in_cone, graded, min_opt, wall_in_cone};
+use glam::DVec2;
+use trc_diagnostics::{nearest_names, quote_list};
+
+/// Whether a percept is a truth value (graded, in [0, 1]) or a number.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum PerceptKind {
+    Truth,
+    Numeric,
+}
+
+/// An argument of a percept as written in a program: `facing_bar(b)`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PerceptArg {
+    Name(String),
+    Number(f64),
+}
+
+/// A resolved percept: cheap to copy and to sense.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct PerceptId {
+    sensor: Sensor,
+    /// Index of the bar the percept is about (0 and unused for the
+    /// obstacle percepts).
+    bar: usize,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+enum Sensor {
+    IsGrabbing,
+    AtBarCenter,
+    FacingBar,
+    OnBarMidline,
+    FacingMidlineZone,
+    ObstacleAhead,
+    BarDistance,
+    BarBearing,
+    MidlineDistance,
+    ZoneBearing,
+    ZoneDistance,
+    ObstacleDistance,
+}
+
+use PerceptKind::{Numeric, Truth};
+
+/// Every percept: name, kind, sensor, whether it takes a bar argument.
+const TABLE: [(&str, PerceptKind, Sensor, bool); 12] = [
+    ("is_grabbing", Truth, Sensor::IsGrabbing, true),
+    ("at_bar_center", Truth, Sensor::AtBarCenter, true),
+    ("facing_bar", Truth, Sensor::FacingBar, true),
+    ("on_bar_midline", Truth, Sensor::OnBarMidline, true),
+    (
+        "facing_midline_zone",
+        Truth,
+        Sensor::FacingMidlineZone,
+        true,
+    ),
+    ("obstacle_ahead", Truth, Sensor::ObstacleAhead, false),
+    ("bar_distance", Numeric, Sensor::BarDistance, true),
+    ("bar_bearing", Numeric, Sensor::BarBearing, true),
+    ("midline_distance", Numeric, Sensor::MidlineDistance, true),
+    ("zone_bearing", Numeric, Sensor::ZoneBearing, true),
+    ("zone_distance", Numeric, Sensor::ZoneDistance, true),
+    (
+        "obstacle_distance",
+        Numeric,
+        Sensor::ObstacleDistance,
+        false,
+    ),
+];
+
+const NAMES: [(&str, PerceptKind); 12] = {
+    let mut out = [("", Truth); 12];
+    let mut i = 0;
+    while i < TABLE.len() {
+        out[i] = (TABLE[i].0, TABLE[i].1);
+        i += 1;
+    }
+    out
+};
+
+const CHANNELS: [&str; 4] = ["move", "rotate", "grab", "release"];
+
+impl World {
+    /// Every percept's name and kind. The bar percepts (all but
+    /// `obstacle_ahead` and `obstacle_distance`) take an optional bar name.
+    pub fn percept_names() -> &'static [(&'static str, PerceptKind)] {
+        &NAMES
+    }
+
+    /// The world's action channels, in the order of [`crate::Commands`]'
+    /// fields: `move`, `rotate` (continuous, clamped to [−1, 1]), `grab`,
+    /// `release` (discrete: fire at ≥ 0.5).
+    pub fn channel_names() -> &'static [&'static str] {
+        &CHANNELS
+    }
+
+    /// Resolves a percept and its arguments once, for [`World::sense`].
+    /// A bar percept without an argument means the bot's target. The error
+    /// names the percept and suggests known percept or bar names.
+    pub fn resolve_percept(
+        &self,
+        name: &str,
+        args: &[PerceptArg],
+    ) -> Result<(PerceptId, PerceptKind), String> {
+        let Some(&(_, kind, sensor, takes_bar)) = TABLE.iter().find(|row| row.0 == name) else {
+            let near = nearest_names(name, TABLE.iter().map(|row| row.0));
+            let all: Vec<&str> = TABLE.iter().map(|row| row.0).collect();
+            return Err(if near.is_empty() {
+                format!(
+                    "Botworld has no percept `{name}`; its percepts are {}",
+                    quote_list(&all)
+                )
+            } else {
+                format!(
+                    "Botworld has no percept `{name}`; did you mean {}?",
+                    quote_list(&near)
+                )
+            });
+        };
+        let bar = match (takes_bar, args) {
+            (_, []) => self.target,
+            (true, [PerceptArg::Name(bar)]) => {
+                match self.bars.iter().position(|b| &b.name == bar) {
+                    Some(i) => i,
+                    None => {
+                        let names: Vec<&str> = self.bars.iter().map(|b| b.name.as_str()).collect();
+                        let near = nearest_names(bar, names.iter().copied());
+                        let shown = if near.is_empty() {
+                            &names[..names.len().min(5)]
+                        } else {
+                            &near[..]
+                        };
+                        return Err(format!(
+                            "percept `{name}`: this world has no bar `{bar}`; did you mean {}?",
+                            quote_list(shown)
+                        ));
+                    }
+                }
+            }
+            (true, [PerceptArg::Number(x)]) => {
+                return Err(format!(
+                    "percept `{name}` takes a bar name, not the number {x}"
+                ));
+            }
+            (true, _) => {
+                return Err(format!(
+                    "percept `{name}` takes at most one argument, a bar name; it was given {}",
+                    args.len()
+                ));
+            }
+            (false, _) => {
+                return Err(format!(
+                    "percept `{name}` takes no arguments; it was given {}",
+                    args.len()
+                ));
+            }
+        };
+        Ok((PerceptId { sensor, bar }, kind))
+    }
+
+    /// The current value of a resolved percept: a truth value in [0, 1]
+    /// (1 exactly where the crisp percept holds) or a finite number. An id
+    /// resolved in a world with more bars senses 0.
+    pub fn sense(&self, p: PerceptId) -> f64 {
+        let value = self.sense_raw(p);
+        if value.is_finite() { value } else { 0.0 }
+    }
+
+    fn sense_raw(&self, p: PerceptId) -> f64 {
+        let t = &self.tolerances;
+        match p.sensor {
+            Sensor::ObstacleAhead => graded(
+                self.obstacle_ahead_distance(),
+                t.sense_range,
+                2.0 * t.sense_range,
+            ),
+            Sensor::ObstacleDistance => self.obstacle_distance(),
+            sensor => {
+                let Some(geo) = self.bar_geometry(p.bar) else {
+                    return 0.0;
+                };
+                match sensor {
+                    Sensor::IsGrabbing => f64::from(u8::from(self.holding() == Some(p.bar))),
+                    Sensor::AtBarCenter => graded(geo.distance, t.reach, 2.0 * t.reach),
+                    Sensor::FacingBar => graded(geo.bearing.abs(), t.angle, t.fov),
+                    Sensor::OnBarMidline => graded(geo.midline_distance, t.line, t.line_fuzz),
+                    Sensor::FacingMidlineZone => graded(geo.zone_bearing.abs(), t.angle, t.fov),
+                    Sensor::BarDistance => geo.distance,
+                    Sensor::BarBearing => geo.bearing,
+                    Sensor::MidlineDistance => geo.midline_distance,
+                    Sensor::ZoneBearing => geo.zone_bearing,
+                    Sensor::ZoneDistance => geo.zone_distance,
+                    Sensor::ObstacleAhead | Sensor::ObstacleDistance => 0.0,
+                }
+            }
+        }
+    }
+
+    /// The midline zone of bar `bar` on the bot's current side: the segment
+    /// of the bar's perpendicular bisector from `zone_near` to `zone_far`
+    /// from the bar centre, near end first.
+    pub fn midline_zone(&self, bar: usize) -> Option<(DVec2, DVec2)> {
+        let b = self.bars.get(bar)?;
+        let normal = self.side_normal(bar)?;
+        let t = &self.tolerances;
+        Some((
+            b.center + normal * t.zone_near,
+            b.center + normal * t.zone_far,
+        ))
+    }
+
+    /// The bar's unit normal pointing to the bot's side (+normal when the
+    /// bot is exactly on the bar's line).
+    fn side_normal(&self, bar: usize) -> Option<DVec2> {
+        let b = self.bars.get(bar)?;
+        let n = b.axis().perp();
+        let side = (self.bot.position - b.center).dot(n);
+        Some(if side < 0.0 { -n } else { n })
+    }
+
+    fn bar_geometry(&self, bar: usize) -> Option<BarGeometry> {
+        let b = self.bars.get(bar)?;
+        let p = self.bot.position;
+        let h = self.bot.heading;
+        let rel = p - b.center;
+        let normal = self.side_normal(bar)?;
+        let t = &self.tolerances;
+        let along_normal = rel.dot(normal).clamp(t.zone_near, t.zone_far);
+        let zone_point = b.center + normal * along_normal;
+        Some(BarGeometry {
+            distance: rel.length(),
+            bearing: bearing(p, h, b.center),
+            midline_distance: rel.dot(b.axis()).abs(),
+            zone_bearing: bearing(p, h, zone_point),
+            zone_distance: (zone_point - p).length(),
+        })
+    }
+
+    /// Distance from the bot's centre to the nearest obstacle surface or
+    /// world edge; always finite.
+    fn obstacle_distance(&self) -> f64 {
+        let p = self.bot.position;
+        let walls = p.x.min(p.y).min(self.size.x - p.x).min(self.size.y - p.y);
+        self.obstacles
+            .iter()
+            .map(|o| (o.center - p).length() - o.radius)
+            .fold(walls, f64::min)
+            .max(0.0)
+    }
+
+    /// Distance from the bot's centre to the nearest obstacle surface or
+    /// world edge within ±sense_cone of the heading (infinite if none).
+    fn obstacle_ahead_distance(&self) -> f64 {
+        let p = self.bot.position;
+        let h = self.bot.heading;
+        let cone = self.tolerances.sense_cone;
+        let walls = [
+            (DVec2::ZERO, DVec2::X),
+            (DVec2::ZERO, DVec2::Y),
+            (self.size, -DVec2::X),
+            (self.size, -DVec2::Y),
+        ];
+        let mut best = None;
+        for (point, normal) in walls {
+            best = min_opt(best, wall_in_cone(p, h, cone, point, normal));
+        }
+        for o in &self.obstacles {
+            best = min_opt(best, disc_in_cone(p, h, cone, o.center, o.radius));
+        }
+        best.unwrap_or(f64::INFINITY)
+    }
+}
+
+struct BarGeometry {
+    distance: f64,
+    bearing: f64,
+    midline_distance: f64,
+    zone_bearing: f64,
+    zone_distance: f64,
+}

@@ -1,0 +1,187 @@
+//! One tick of motion: discrete actions, then rotate, then move.
+//!
+//! Integration scheme (exact per tick, no sub-steps):
+//! 1. `release` (≥ 0.5) puts the held bar down where it is; then `grab`
+//!    (≥ 0.5) takes the target bar if the bot holds nothing and the graded
+//!    `at_bar_center` and `facing_bar` of the target are both ≥ 0.5. Both
+//!    judge the state the controller saw.
+//! 2. The heading changes by exactly −w·max_turn_rate·dt (w = `rotate`
+//!    clamped to [−1, 1]; positive w turns clockwise) and is wrapped to
+//!    (−π, π]. Turning a disc on its centre cannot collide.
+//! 3. The bot translates along the *new* heading by v·max_speed·dt (v =
+//!    `move` clamped to [−1, 1]). The motion is swept analytically against
+//!    obstacles (discs), bars not held (segments) and the world's edges; at
+//!    the first contact the bot stops [`CONTACT_GAP`] short of it and the
+//!    outcome is `blocked`. A bot touching something can always move away.
+//! 4. A held bar keeps its pose relative to the bot (rigid grip). Its own
+//!    collisions are ignored.
+//!
+//! So per tick |Δposition| ≤ max_speed·dt and |Δheading| ≤ max_turn_rate·dt.
+
+use crate::World;
+use crate::geometry::{
+    bearing, graded, min_opt, segment_distance, sweep_box, sweep_capsule, sweep_circle, wrap_angle,
+};
+use crate::{Grip, geometry};
+use glam::{DMat2, DVec2};
+
+/// How far short of a contact a blocked bot stops, metres, so that rounding
+/// can never leave it overlapping.
+pub const CONTACT_GAP: f64 = 1e-9;
+
+/// One tick's blended commands, one field per channel of
+/// [`World::channel_names`]. Non-finite values count as 0.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Commands {
+    /// Forward speed as a fraction of `max_speed`, clamped to [−1, 1].
+    pub r#move: f64,
+    /// Clockwise turn rate as a fraction of `max_turn_rate`, clamped to [−1, 1].
+    pub rotate: f64,
+    /// Fires at ≥ 0.5.
+    pub grab: f64,
+    /// Fires at ≥ 0.5.
+    pub release: f64,
+}
+
+impl Commands {
+    /// Commands from channel values in the order of [`World::channel_names`];
+    /// missing values are 0, extra ones ignored.
+    pub fn from_channels(values: &[f64]) -> Commands {
+        let get = |i: usize| values.get(i).copied().unwrap_or(0.0);
+        Commands {
+            r#move: get(0),
+            rotate: get(1),
+            grab: get(2),
+            release: get(3),
+        }
+    }
+}
+
+/// What happened in one tick.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct StepOutcome {
+    /// The move stopped at a contact with an obstacle, a bar or the edge.
+    pub blocked: bool,
+}
+
+fn unit(x: f64) -> f64 {
+    if x.is_finite() {
+        x.clamp(-1.0, 1.0)
+    } else {
+        0.0
+    }
+}
+
+fn fires(x: f64) -> bool {
+    x.is_finite() && x >= 0.5
+}
+
+impl World {
+    /// Advances the world by one tick of `dt` under `cmd` (see the module
+    /// docs of the scheme).
+    pub fn step(&mut self, cmd: &Commands) -> StepOutcome {
+        if fires(cmd.release) {
+            self.grip = None;
+        }
+        if fires(cmd.grab) && self.grip.is_none() && self.can_grab(self.target) {
+            let bar = &self.bars[self.target];
+            let to_local = DMat2::from_angle(-self.bot.heading);
+            self.grip = Some(Grip {
+                bar: self.target,
+                local_center: to_local * (bar.center - self.bot.position),
+                relative_angle: bar.angle - self.bot.heading,
+            });
+        }
+
+        let turn = unit(cmd.rotate) * self.bot.max_turn_rate * self.dt;
+        self.bot.heading = wrap_angle(self.bot.heading - turn);
+
+        let distance = unit(cmd.r#move) * self.bot.max_speed * self.dt;
+        let d = geometry::heading_vec(self.bot.heading) * distance;
+        let p = self.bot.position;
+        let mut blocked = false;
+        let mut next = p + d;
+        if let Some(s) = self.first_contact(p, d) {
+            blocked = true;
+            let len = d.length();
+            let s = if len > 0.0 {
+                (s - CONTACT_GAP / len).max(0.0)
+            } else {
+                0.0
+            };
+            next = p + d * s;
+        }
+        // A safety net against rounding: never end a tick overlapping.
+        if next != p && self.overlap_at(next, CONTACT_GAP / 2.0).is_some() {
+            next = p;
+            blocked = true;
+        }
+        self.bot.position = next;
+        self.carry_held_bar();
+        StepOutcome { blocked }
+    }
+
+    fn can_grab(&self, bar: usize) -> bool {
+        let Some(b) = self.bars.get(bar) else {
+            return false;
+        };
+        let t = &self.tolerances;
+        let p = self.bot.position;
+        let at = graded((b.center - p).length(), t.reach, 2.0 * t.reach);
+        let facing = graded(bearing(p, self.bot.heading, b.center).abs(), t.angle, t.fov);
+        at >= 0.5 && facing >= 0.5
+    }
+
+    /// The first fraction s in [0, 1] of the displacement `d` from `p` at
+    /// which the bot touches something, if any.
+    fn first_contact(&self, p: DVec2, d: DVec2) -> Option<f64> {
+        if d == DVec2::ZERO {
+            return None;
+        }
+        let r = self.bot.radius;
+        let mut best = sweep_box(p, d, r, self.size);
+        for o in &self.obstacles {
+            best = min_opt(best, sweep_circle(p, d, o.center, r + o.radius));
+        }
+        for (i, bar) in self.bars.iter().enumerate() {
+            if self.holding() != Some(i) {
+                let (a, b) = bar.ends();
+                best = min_opt(best, sweep_capsule(p, d, a, b, r));
+            }
+        }
+        best
+    }
+
+    /// What the bot would overlap at `position` by more than `slack`: an
+    /// obstacle, a bar it does not hold, or the outside of the world.
+    pub(crate) fn overlap_at(&self, position: DVec2, slack: f64) -> Option<String> {
+        let r = self.bot.radius - slack;
+        let p = position;
+        if p.x < r || p.y < r || p.x > self.size.x - r || p.y > self.size.y - r {
+            return Some("the world's edge".into());
+        }
+        for (i, o) in self.obstacles.iter().enumerate() {
+            if (p - o.center).length() < r + o.radius {
+                return Some(format!("obstacle {i}"));
+            }
+        }
+        for (i, bar) in self.bars.iter().enumerate() {
+            let (a, b) = bar.ends();
+            if self.holding() != Some(i) && segment_distance(p, a, b) < r {
+                return Some(format!("bar `{}`", bar.name));
+            }
+        }
+        None
+    }
+
+    /// Puts a held bar at its grip pose relative to the bot.
+    pub(crate) fn carry_held_bar(&mut self) {
+        if let Some(g) = self.grip {
+            let to_world = DMat2::from_angle(self.bot.heading);
+            if let Some(bar) = self.bars.get_mut(g.bar) {
+                bar.center = self.bot.position + to_world * g.local_center;
+                bar.angle = wrap_angle(self.bot.heading + g.relative_angle);
+            }
+        }
+    }
+}
