@@ -197,8 +197,14 @@ fn syntax_error(text: &str, err: &ron::error::SpannedError) -> Diagnostic {
             .with_code("W0005")
             .with_primary(span, "not a number")
             .with_help("numbers are written like `1.0` or `-0.25`; units are metres, seconds and radians"),
-        other => Diagnostic::error(format!("the world file is not valid RON of the expected shape: {other}"))
-            .with_code(if is_shape_error(other) { "W0005" } else { "W0001" })
+        other if is_shape_error(other) => {
+            Diagnostic::error(format!("a value of the wrong kind in the world file: {other}"))
+                .with_code("W0005")
+                .with_primary(span, "here")
+                .with_help("see docs/botworld.md for the world file's format; `programs/botworld.ron` is an example")
+        }
+        other => Diagnostic::error(format!("syntax error in the world file: {other}"))
+            .with_code("W0001")
             .with_primary(span, "here")
             .with_help("see docs/botworld.md for the world file's format; `programs/botworld.ron` is an example"),
     }
@@ -506,26 +512,26 @@ fn validate(c: &Check, f: &WorldFile) -> Result<(), Diagnostic> {
                 .with_secondary(c.span(&format!("bars[{j}].name")), "first one here"));
         }
     }
-    if let Some(target) = &b.target {
-        if !f.bars.iter().any(|bar| &bar.name == target) {
-            let names: Vec<&str> = f.bars.iter().map(|bar| bar.name.as_str()).collect();
-            let near = nearest_names(target, names.iter().copied());
-            let shown = if near.is_empty() {
-                &names[..names.len().min(5)]
-            } else {
-                &near[..]
-            };
-            return Err(c.error(
-                "W0012",
-                "bot.target",
-                format!("the bot's target `{target}` is not a bar of this world"),
-                "unknown bar",
-                format!(
-                    "the target must name a bar; did you mean {}?",
-                    quote_list(shown)
-                ),
-            ));
-        }
+    if let Some(target) = &b.target
+        && !f.bars.iter().any(|bar| &bar.name == target)
+    {
+        let names: Vec<&str> = f.bars.iter().map(|bar| bar.name.as_str()).collect();
+        let near = nearest_names(target, names.iter().copied());
+        let shown = if near.is_empty() {
+            &names[..names.len().min(5)]
+        } else {
+            &near[..]
+        };
+        return Err(c.error(
+            "W0012",
+            "bot.target",
+            format!("the bot's target `{target}` is not a bar of this world"),
+            "unknown bar",
+            format!(
+                "the target must name a bar; did you mean {}?",
+                quote_list(shown)
+            ),
+        ));
     }
 
     // Geometry.

@@ -16,6 +16,10 @@
 //! [`World::channel_names`]); a tick does no string work. Nothing in it is
 //! random: the same world and the same commands give the same run.
 
+// Errors are returned as `Diagnostic` by value, as the contract between the
+// crates agrees; a world is loaded once, so the size of the `Err` is no cost.
+#![allow(clippy::result_large_err)]
+
 mod file;
 mod geometry;
 mod locate;

@@ -1,0 +1,279 @@
+//! Each percept's geometry on hand-computed cases: the crisp core senses 1,
+//! the graded value falls linearly to 0 at the bound.
+
+use glam::DVec2;
+use std::f64::consts::{FRAC_PI_2, PI};
+use trc_botworld::{PerceptArg, PerceptKind, World};
+
+/// Bar `a` lies along x through (10, 10), so its midline is the line x = 10;
+/// the zone below it (the bot's side in most cases) is x = 10, y in [6, 8.5].
+const WORLD: &str = r#"(
+    size: (20.0, 20.0),
+    bot: (position: (2.0, 2.0)),
+    bars: [(name: "a", center: (10.0, 10.0), angle: 0.0, length: 2.0),
+           (name: "b", center: (3.0, 17.0), angle: 1.0, length: 1.0)],
+)"#;
+
+fn world_at(x: f64, y: f64, heading: f64) -> World {
+    let mut w = World::from_ron(WORLD).unwrap();
+    w.set_bot_pose(DVec2::new(x, y), heading).unwrap();
+    w
+}
+
+fn sense(w: &World, name: &str) -> f64 {
+    let (id, _) = w.resolve_percept(name, &[]).unwrap();
+    w.sense(id)
+}
+
+fn sense_on(w: &World, name: &str, bar: &str) -> f64 {
+    let (id, _) = w
+        .resolve_percept(name, &[PerceptArg::Name(bar.into())])
+        .unwrap();
+    w.sense(id)
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() < 1e-9
+}
+
+macro_rules! assert_close {
+    ($a:expr, $b:expr) => {{
+        let (a, b) = ($a, $b);
+        assert!(close(a, b), "{} = {a}, expected {b}", stringify!($a));
+    }};
+}
+
+#[test]
+fn names_and_kinds() {
+    let names = World::percept_names();
+    for truth in [
+        "is_grabbing",
+        "at_bar_center",
+        "facing_bar",
+        "on_bar_midline",
+        "facing_midline_zone",
+        "obstacle_ahead",
+    ] {
+        assert!(names.contains(&(truth, PerceptKind::Truth)), "{truth}");
+    }
+    for number in [
+        "bar_distance",
+        "bar_bearing",
+        "midline_distance",
+        "zone_bearing",
+        "obstacle_distance",
+    ] {
+        assert!(names.contains(&(number, PerceptKind::Numeric)), "{number}");
+    }
+    assert_eq!(
+        World::channel_names(),
+        ["move", "rotate", "grab", "release"]
+    );
+    let w = World::default_world();
+    for (name, kind) in names {
+        assert_eq!(w.resolve_percept(name, &[]).unwrap().1, *kind);
+    }
+}
+
+#[test]
+fn resolve_errors_name_the_percept_and_suggest() {
+    let w = World::from_ron(WORLD).unwrap();
+    let e = w.resolve_percept("facing_baar", &[]).unwrap_err();
+    assert!(
+        e.contains("`facing_baar`") && e.contains("`facing_bar`"),
+        "{e}"
+    );
+    let e = w.resolve_percept("zzz", &[]).unwrap_err();
+    assert!(e.contains("`is_grabbing`"), "{e}");
+    let e = w
+        .resolve_percept("facing_bar", &[PerceptArg::Name("c".into())])
+        .unwrap_err();
+    assert!(
+        e.contains("`facing_bar`") && e.contains("`c`") && e.contains("`a`"),
+        "{e}"
+    );
+    let e = w
+        .resolve_percept("facing_bar", &[PerceptArg::Number(1.0)])
+        .unwrap_err();
+    assert!(e.contains("bar name"), "{e}");
+    let two = [PerceptArg::Name("a".into()), PerceptArg::Name("b".into())];
+    assert!(w.resolve_percept("facing_bar", &two).is_err());
+    let e = w
+        .resolve_percept("obstacle_ahead", &[PerceptArg::Name("a".into())])
+        .unwrap_err();
+    assert!(e.contains("no arguments"), "{e}");
+}
+
+#[test]
+fn at_bar_center_reach_and_twice_reach() {
+    // reach 0.6: crisp within 0.6 of the centre, 0 at 1.2.
+    let w = world_at(10.0, 9.5, FRAC_PI_2);
+    assert_eq!(sense(&w, "at_bar_center"), 1.0);
+    assert_close!(sense(&w, "bar_distance"), 0.5);
+    assert_close!(sense(&world_at(10.0, 9.1, 0.0), "at_bar_center"), 0.5);
+    assert_close!(sense(&world_at(10.0, 8.8, 0.0), "at_bar_center"), 0.0);
+    assert_eq!(sense(&world_at(10.0, 8.7, 0.0), "at_bar_center"), 0.0);
+    assert_eq!(sense(&world_at(10.0, 5.0, 0.0), "at_bar_center"), 0.0);
+}
+
+#[test]
+fn facing_bar_angle_and_fov() {
+    // The bar centre is straight up (direction π/2) from (10, 5).
+    let w = world_at(10.0, 5.0, FRAC_PI_2);
+    assert_eq!(sense(&w, "facing_bar"), 1.0);
+    assert_close!(sense(&w, "bar_bearing"), 0.0);
+    assert_eq!(
+        sense(&world_at(10.0, 5.0, FRAC_PI_2 + 0.04), "facing_bar"),
+        1.0
+    );
+    // angle 0.05, fov 0.5: halfway at 0.275.
+    assert_close!(
+        sense(&world_at(10.0, 5.0, FRAC_PI_2 + 0.275), "facing_bar"),
+        0.5
+    );
+    assert_close!(
+        sense(&world_at(10.0, 5.0, FRAC_PI_2 - 0.275), "facing_bar"),
+        0.5
+    );
+    assert_eq!(
+        sense(&world_at(10.0, 5.0, FRAC_PI_2 + 0.6), "facing_bar"),
+        0.0
+    );
+    // Heading counter-clockwise of the bar: the bar is clockwise, bearing positive.
+    assert_close!(
+        sense(&world_at(10.0, 5.0, FRAC_PI_2 + 0.3), "bar_bearing"),
+        0.3
+    );
+    assert_close!(
+        sense(&world_at(10.0, 5.0, FRAC_PI_2 - 0.3), "bar_bearing"),
+        -0.3
+    );
+    // Facing away: bearing π, in (−π, π].
+    assert_close!(sense(&world_at(10.0, 5.0, -FRAC_PI_2), "bar_bearing"), PI);
+}
+
+#[test]
+fn on_bar_midline_line_and_line_fuzz() {
+    // The midline is x = 10; line 0.1, line_fuzz 1.0.
+    assert_eq!(sense(&world_at(10.05, 5.0, 0.0), "on_bar_midline"), 1.0);
+    assert_eq!(sense(&world_at(9.9, 5.0, 0.0), "on_bar_midline"), 1.0);
+    let w = world_at(10.55, 5.0, 0.0);
+    assert_close!(sense(&w, "midline_distance"), 0.55);
+    assert_close!(sense(&w, "on_bar_midline"), 0.5);
+    assert_eq!(sense(&world_at(11.0, 5.0, 0.0), "on_bar_midline"), 0.0);
+    // The midline extends beyond the zone and to both sides of the bar.
+    assert_eq!(sense(&world_at(10.0, 18.0, 0.0), "on_bar_midline"), 1.0);
+}
+
+#[test]
+fn facing_midline_zone_uses_the_nearest_zone_point() {
+    // Bot at (13, 7): on the zone's level, nearest zone point (10, 7), straight -x.
+    let w = world_at(13.0, 7.0, PI);
+    assert_eq!(sense(&w, "facing_midline_zone"), 1.0);
+    assert_close!(sense(&w, "zone_bearing"), 0.0);
+    assert_close!(sense(&w, "zone_distance"), 3.0);
+    assert_eq!(sense(&world_at(13.0, 7.0, 0.0), "facing_midline_zone"), 0.0);
+    assert_close!(sense(&world_at(13.0, 7.0, 0.0), "zone_bearing"), PI);
+    assert_close!(
+        sense(&world_at(13.0, 7.0, PI - 0.275), "facing_midline_zone"),
+        0.5
+    );
+    // Heading clockwise of the zone point: it is counter-clockwise, bearing negative.
+    assert_close!(sense(&world_at(13.0, 7.0, PI - 0.3), "zone_bearing"), -0.3);
+    // Below the zone: nearest point is the far end (10, 6), direction 3π/4.
+    let w = world_at(13.0, 3.0, 0.75 * PI);
+    assert_eq!(sense(&w, "facing_midline_zone"), 1.0);
+    assert_close!(sense(&w, "zone_distance"), 18f64.sqrt());
+    // Between the zone and the bar: nearest point is the near end (10, 8.5).
+    let w = world_at(13.0, 9.5, 0.0);
+    // Heading 0, direction (-3, -1): bearing = 0 - atan2(-1, -3) = π - atan(1/3).
+    assert_close!(sense(&w, "zone_bearing"), PI - (1.0f64 / 3.0).atan());
+    // Above the bar the zone flips to the bot's side: x = 10, y in [11.5, 14].
+    let w = world_at(13.0, 12.0, PI);
+    assert_eq!(sense(&w, "facing_midline_zone"), 1.0);
+    let (near, far) = w.midline_zone(0).unwrap();
+    assert!(close(near.y, 11.5) && close(far.y, 14.0));
+    // On the zone itself the bearing is 0.
+    assert_close!(sense(&world_at(10.0, 7.0, 1.0), "zone_bearing"), 0.0);
+}
+
+#[test]
+fn bar_percepts_take_a_bar_name() {
+    let w = world_at(3.0, 14.0, FRAC_PI_2);
+    assert_eq!(sense_on(&w, "facing_bar", "b"), 1.0);
+    assert_close!(sense_on(&w, "bar_distance", "b"), 3.0);
+    assert!(sense(&w, "facing_bar") < 1.0);
+}
+
+#[test]
+fn is_grabbing_after_grab() {
+    let mut w = world_at(10.0, 9.5, FRAC_PI_2);
+    assert_eq!(sense(&w, "is_grabbing"), 0.0);
+    let grab = trc_botworld::Commands {
+        grab: 1.0,
+        ..Default::default()
+    };
+    w.step(&grab);
+    assert_eq!(sense(&w, "is_grabbing"), 1.0);
+    assert_eq!(sense_on(&w, "is_grabbing", "a"), 1.0);
+    assert_eq!(sense_on(&w, "is_grabbing", "b"), 0.0);
+    assert_eq!(w.bot().holding, Some("a"));
+}
+
+const OBSTACLE_WORLD: &str = r#"(
+    size: (40.0, 40.0),
+    bot: (position: (20.0, 17.5), heading: 1.5707963267948966),
+    bars: [(name: "a", center: (5.0, 35.0), length: 1.0)],
+    obstacles: [(center: (20.0, 20.0), radius: 1.0)],
+)"#;
+
+fn obstacle_world(x: f64, y: f64, heading: f64) -> World {
+    let mut w = World::from_ron(OBSTACLE_WORLD).unwrap();
+    w.set_bot_pose(DVec2::new(x, y), heading).unwrap();
+    w
+}
+
+#[test]
+fn obstacle_ahead_range_and_twice_range() {
+    // sense_range 1.5: the surface is 1.5 ahead.
+    let w = obstacle_world(20.0, 17.5, FRAC_PI_2);
+    assert_eq!(sense(&w, "obstacle_ahead"), 1.0);
+    assert_close!(sense(&w, "obstacle_distance"), 1.5);
+    assert_close!(
+        sense(&obstacle_world(20.0, 16.75, FRAC_PI_2), "obstacle_ahead"),
+        0.5
+    );
+    assert_eq!(
+        sense(&obstacle_world(20.0, 16.0, FRAC_PI_2), "obstacle_ahead"),
+        0.0
+    );
+    // Crisp in angle: the obstacle at bearing π/2 is outside the ±0.6 cone.
+    let w = obstacle_world(20.0, 17.5, 0.0);
+    assert_eq!(sense(&w, "obstacle_ahead"), 0.0);
+    assert_close!(sense(&w, "obstacle_distance"), 1.5);
+}
+
+#[test]
+fn obstacle_ahead_sees_along_the_cone_edge() {
+    // Obstacle centre at bearing 0.7, just outside the 0.6 cone; the edge ray
+    // at bearing 0.6 still meets the disc.
+    let h = FRAC_PI_2 + 0.7;
+    let w = obstacle_world(20.0, 17.5, h);
+    let dir = DVec2::from_angle(h - 0.6);
+    let m = DVec2::new(0.0, 2.5);
+    let along = m.dot(dir);
+    let perp2 = m.length_squared() - along * along;
+    let hit = along - (1.0 - perp2).sqrt();
+    assert_close!(sense(&w, "obstacle_ahead"), (3.0 - hit) / 1.5);
+}
+
+#[test]
+fn world_edges_count_as_obstacles() {
+    let w = world_at(10.0, 1.0, -FRAC_PI_2);
+    assert_eq!(sense(&w, "obstacle_ahead"), 1.0);
+    assert_close!(sense(&w, "obstacle_distance"), 1.0);
+    assert_eq!(
+        sense(&world_at(10.0, 1.0, FRAC_PI_2), "obstacle_ahead"),
+        0.0
+    );
+}

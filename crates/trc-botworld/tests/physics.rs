@@ -1,0 +1,308 @@
+//! Motion: rotate and move limits, collisions blocked at contact, rigid
+//! carrying, and a property test that no tick exceeds the limits or ends
+//! overlapping anything.
+
+use glam::DVec2;
+use proptest::prelude::*;
+use std::f64::consts::{FRAC_PI_2, PI};
+use trc_botworld::{Commands, World};
+
+const OPEN: &str = r#"(
+    size: (20.0, 20.0),
+    bot: (position: (5.0, 5.0)),
+    bars: [(name: "a", center: (10.0, 10.0), angle: 1.5707963267948966, length: 2.0)],
+    obstacles: [(center: (6.3, 15.0), radius: 1.0)],
+)"#;
+
+fn world_at(x: f64, y: f64, heading: f64) -> World {
+    let mut w = World::from_ron(OPEN).unwrap();
+    w.set_bot_pose(DVec2::new(x, y), heading).unwrap();
+    w
+}
+
+fn mv(v: f64) -> Commands {
+    Commands {
+        r#move: v,
+        ..Default::default()
+    }
+}
+
+fn rot(w: f64) -> Commands {
+    Commands {
+        rotate: w,
+        ..Default::default()
+    }
+}
+
+fn pos(w: &World) -> DVec2 {
+    DVec2::new(w.bot().x, w.bot().y)
+}
+
+#[test]
+fn rotate_positive_turns_clockwise() {
+    let mut w = world_at(5.0, 5.0, 0.0);
+    let out = w.step(&rot(1.0));
+    assert!(!out.blocked);
+    assert!(
+        (w.bot().heading - (-0.05)).abs() < 1e-15,
+        "{}",
+        w.bot().heading
+    );
+    w.step(&rot(-1.0));
+    w.step(&rot(-1.0));
+    assert!((w.bot().heading - 0.05).abs() < 1e-15);
+    // Clamped to max_turn_rate.
+    w.step(&rot(7.0));
+    assert!(w.bot().heading.abs() < 1e-15);
+    // Wraps into (−π, π].
+    let mut w = world_at(5.0, 5.0, -PI + 0.01);
+    w.step(&rot(1.0));
+    assert!((w.bot().heading - (PI - 0.04)).abs() < 1e-12);
+    assert_eq!(pos(&w), DVec2::new(5.0, 5.0));
+}
+
+#[test]
+fn move_is_clamped_to_max_speed() {
+    let mut w = world_at(5.0, 5.0, FRAC_PI_2);
+    w.step(&mv(1.0));
+    assert!((pos(&w) - DVec2::new(5.0, 5.1)).length() < 1e-12);
+    w.step(&mv(10.0));
+    assert!((pos(&w) - DVec2::new(5.0, 5.2)).length() < 1e-12);
+    w.step(&mv(-0.5));
+    assert!((pos(&w) - DVec2::new(5.0, 5.15)).length() < 1e-12);
+    w.step(&mv(f64::NAN));
+    w.step(&rot(f64::INFINITY));
+    assert!((pos(&w) - DVec2::new(5.0, 5.15)).length() < 1e-12);
+    assert!((w.bot().heading - FRAC_PI_2).abs() < 1e-15);
+}
+
+#[test]
+fn rotate_then_move_uses_the_new_heading() {
+    let mut w = world_at(5.0, 5.0, 0.0);
+    w.step(&Commands {
+        r#move: 1.0,
+        rotate: 1.0,
+        ..Default::default()
+    });
+    let expected = DVec2::new(5.0, 5.0) + DVec2::from_angle(-0.05) * 0.1;
+    assert!((pos(&w) - expected).length() < 1e-12);
+}
+
+#[test]
+fn blocked_at_contact_with_an_obstacle() {
+    // Obstacle at (6.3, 15), radius 1: contact when x = 6.3 − 1.25 = 5.05.
+    let mut w = world_at(4.98, 15.0, 0.0);
+    assert!(!w.step(&mv(0.5)).blocked); // to 5.03
+    let out = w.step(&mv(1.0));
+    assert!(out.blocked);
+    assert!((w.bot().x - 5.05).abs() < 1e-8, "{}", w.bot().x);
+    assert!(w.bot().x < 5.05);
+    // Pushing on stays put and stays blocked; backing off is free.
+    let x = w.bot().x;
+    assert!(w.step(&mv(1.0)).blocked);
+    assert_eq!(w.bot().x, x);
+    assert!(!w.step(&mv(-1.0)).blocked);
+    assert!((w.bot().x - (x - 0.1)).abs() < 1e-12);
+}
+
+#[test]
+fn blocked_at_contact_with_a_bar() {
+    // Bar along y at x = 10, y in [9, 11]: contact when x = 9.75.
+    let mut w = world_at(9.7, 10.5, 0.0);
+    assert!(w.step(&mv(1.0)).blocked);
+    assert!((w.bot().x - 9.75).abs() < 1e-8);
+    // Past the bar's end the bot passes: its end is at y = 11, the bot at 11.3.
+    let mut w = world_at(9.7, 11.3, 0.0);
+    for _ in 0..10 {
+        assert!(!w.step(&mv(1.0)).blocked);
+    }
+    // Grazing the end cap: blocked where the disc touches (10, 11).
+    let mut w = world_at(9.0, 11.2, 0.0);
+    let mut blocked = false;
+    for _ in 0..20 {
+        blocked |= w.step(&mv(1.0)).blocked;
+    }
+    assert!(blocked);
+    let touch = (pos(&w) - DVec2::new(10.0, 11.0)).length();
+    assert!((touch - 0.25).abs() < 1e-8, "{touch}");
+}
+
+#[test]
+fn blocked_at_the_world_edge() {
+    let mut w = world_at(0.3, 5.0, PI);
+    assert!(w.step(&mv(1.0)).blocked);
+    assert!((w.bot().x - 0.25).abs() < 1e-8 && w.bot().x >= 0.25);
+    let mut w = world_at(5.0, 19.7, FRAC_PI_2);
+    assert!(w.step(&mv(1.0)).blocked);
+    assert!((w.bot().y - 19.75).abs() < 1e-8 && w.bot().y <= 19.75);
+}
+
+#[test]
+fn grab_needs_reach_and_facing_and_the_bar_moves_rigidly() {
+    // Bar along y at x = 10; the bot faces it from 0.5 away.
+    let mut far = world_at(8.0, 10.0, 0.0);
+    far.step(&Commands {
+        grab: 1.0,
+        ..Default::default()
+    });
+    assert_eq!(far.holding(), None);
+    let mut turned = world_at(9.5, 10.0, FRAC_PI_2);
+    turned.step(&Commands {
+        grab: 1.0,
+        ..Default::default()
+    });
+    assert_eq!(turned.holding(), None);
+
+    let mut w = world_at(9.5, 10.0, 0.0);
+    w.step(&Commands {
+        grab: 0.49,
+        ..Default::default()
+    });
+    assert_eq!(w.holding(), None);
+    w.step(&Commands {
+        grab: 0.5,
+        ..Default::default()
+    });
+    assert_eq!(w.holding(), Some(0));
+    // Turning and driving carry the bar at its offset, the held bar never blocks.
+    for _ in 0..40 {
+        w.step(&Commands {
+            r#move: 1.0,
+            rotate: 1.0,
+            ..Default::default()
+        });
+        let bar = &w.bars()[0];
+        let local = bar.center - pos(&w);
+        assert!((local.length() - 0.5).abs() < 1e-9);
+        let bearing_of_bar = w.bot().heading - local.y.atan2(local.x);
+        assert!(bearing_of_bar.sin().abs() < 1e-9 && bearing_of_bar.cos() > 0.0);
+        assert!((bar.angle - (w.bot().heading + FRAC_PI_2)).sin().abs() < 1e-9);
+    }
+    // Release puts it down where it is.
+    w.step(&Commands {
+        release: 1.0,
+        ..Default::default()
+    });
+    assert_eq!(w.holding(), None);
+    let put = w.bars()[0].center;
+    w.step(&mv(-1.0));
+    assert_eq!(w.bars()[0].center, put);
+}
+
+/// A cramped world, so that random motion collides often.
+const CRAMPED: &str = r#"(
+    size: (6.0, 5.0),
+    dt: 0.3,
+    bot: (position: (0.5, 0.5), radius: 0.3, max_speed: 2.0, max_turn_rate: 1.5),
+    bars: [(name: "a", center: (3.0, 2.5), angle: 0.7, length: 2.0),
+           (name: "b", center: (1.0, 4.0), angle: 0.0, length: 1.5)],
+    obstacles: [(center: (4.5, 1.0), radius: 0.6), (center: (2.0, 1.0), radius: 0.3),
+                (center: (5.0, 4.0), radius: 0.8)],
+    tolerances: (line: 0.3, angle: 0.3, fov: 0.8),
+)"#;
+
+fn assert_no_overlap(w: &World) -> Result<(), TestCaseError> {
+    let r = w.bot_state().radius;
+    let p = pos(w);
+    let eps = 1e-9;
+    let size = w.size();
+    prop_assert!(p.x >= r - eps && p.y >= r - eps, "outside at {p}");
+    prop_assert!(
+        p.x <= size.x - r + eps && p.y <= size.y - r + eps,
+        "outside at {p}"
+    );
+    for o in w.obstacles() {
+        prop_assert!(
+            (p - o.center).length() >= r + o.radius - eps,
+            "in obstacle at {p}"
+        );
+    }
+    for (i, bar) in w.bars().iter().enumerate() {
+        if w.holding() == Some(i) {
+            continue;
+        }
+        let (a, b) = bar.ends();
+        let ab = b - a;
+        let t = ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
+        prop_assert!(
+            (p - (a + ab * t)).length() >= r - eps,
+            "on bar {} at {p}",
+            bar.name
+        );
+    }
+    Ok(())
+}
+
+fn check_run(
+    mut w: World,
+    start: (f64, f64, f64),
+    cmds: &[(f64, f64, f64, f64)],
+) -> Result<(), TestCaseError> {
+    if w.set_bot_pose(DVec2::new(start.0, start.1), start.2)
+        .is_err()
+    {
+        return Ok(());
+    }
+    let percepts: Vec<_> = World::percept_names()
+        .iter()
+        .map(|(name, kind)| (w.resolve_percept(name, &[]).unwrap(), *kind))
+        .collect();
+    let step_limit = w.bot_state().max_speed * w.dt();
+    let turn_limit = w.bot_state().max_turn_rate * w.dt();
+    for &(m, r, g, rel) in cmds {
+        let before = pos(&w);
+        let heading = w.bot().heading;
+        w.step(&Commands {
+            r#move: m,
+            rotate: r,
+            grab: g,
+            release: rel,
+        });
+        let moved = (pos(&w) - before).length();
+        prop_assert!(moved <= step_limit * (1.0 + 1e-12), "moved {moved}");
+        let mut turned = (w.bot().heading - heading).abs();
+        if turned > PI {
+            turned = 2.0 * PI - turned;
+        }
+        prop_assert!(turned <= turn_limit * (1.0 + 1e-12), "turned {turned}");
+        prop_assert!(w.bot().heading > -PI && w.bot().heading <= PI);
+        assert_no_overlap(&w)?;
+        for ((id, _), kind) in &percepts {
+            let v = w.sense(*id);
+            prop_assert!(v.is_finite());
+            if *kind == trc_botworld::PerceptKind::Truth {
+                prop_assert!((0.0..=1.0).contains(&v));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn command() -> impl Strategy<Value = (f64, f64, f64, f64)> {
+    (
+        prop_oneof![Just(1.0), Just(-1.0), -2.0..2.0f64],
+        prop_oneof![Just(0.0), -2.0..2.0f64],
+        0.0..1.0f64,
+        prop_oneof![9 => Just(0.0), 1 => Just(1.0)],
+    )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn cramped_world_ticks_stay_in_bounds_and_never_overlap(
+        start in (0.0..6.0f64, 0.0..5.0f64, -4.0..4.0f64),
+        cmds in proptest::collection::vec(command(), 1..120),
+    ) {
+        check_run(World::from_ron(CRAMPED).unwrap(), start, &cmds)?;
+    }
+
+    #[test]
+    fn default_world_ticks_stay_in_bounds_and_never_overlap(
+        start in (0.0..20.0f64, 0.0..20.0f64, -4.0..4.0f64),
+        cmds in proptest::collection::vec(command(), 1..200),
+    ) {
+        check_run(World::default_world(), start, &cmds)?;
+    }
+}
