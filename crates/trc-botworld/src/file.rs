@@ -248,7 +248,7 @@ impl Check<'_> {
 
     fn error(
         &self,
-        code: &str,
+        code: &'static str,
         path: &str,
         message: String,
         label: &str,

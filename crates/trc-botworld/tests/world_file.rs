@@ -56,7 +56,7 @@ fn tolerances_default_field_by_field() {
 fn syntax_error_points_at_line_and_column() {
     let text = "(\n    size: (20.0, 20.0),\n    dt: 0.1 0.2,\n)";
     let d = error(text);
-    assert_eq!(d.code.as_deref(), Some("W0001"));
+    assert_eq!(d.code, Some("W0001"));
     let span = d.primary_span().unwrap();
     assert_eq!(line_col(text, span.start).0, 3, "{d:?}");
 }
@@ -65,7 +65,7 @@ fn syntax_error_points_at_line_and_column() {
 fn unknown_field_is_named_with_the_known_ones() {
     let text = MINIMAL.replace("position:", "radiuss: 0.3, position:");
     let d = error(&text);
-    assert_eq!(d.code.as_deref(), Some("W0002"));
+    assert_eq!(d.code, Some("W0002"));
     assert!(
         d.message.contains("`radiuss`") && d.message.contains("`bot`"),
         "{}",
@@ -81,17 +81,17 @@ fn unknown_field_is_named_with_the_known_ones() {
 fn unknown_top_level_field() {
     let text = MINIMAL.replace("bars:", "obstacle: [], bars:");
     let d = error(&text);
-    assert_eq!(d.code.as_deref(), Some("W0002"));
+    assert_eq!(d.code, Some("W0002"));
     assert!(d.help.unwrap().contains("`obstacles`"));
 }
 
 #[test]
 fn missing_bars_and_bot() {
     let d = error("(bot: (position: (2.0, 3.0)))");
-    assert_eq!(d.code.as_deref(), Some("W0003"));
+    assert_eq!(d.code, Some("W0003"));
     assert!(d.message.contains("`bars`"), "{}", d.message);
     let d = error(r#"(bars: [(name: "a", center: (1.0, 1.0), length: 1.0)])"#);
-    assert_eq!(d.code.as_deref(), Some("W0003"));
+    assert_eq!(d.code, Some("W0003"));
     assert!(d.message.contains("`bot`"), "{}", d.message);
 }
 
@@ -99,7 +99,7 @@ fn missing_bars_and_bot() {
 fn empty_bars() {
     let text = "(bot: (position: (2.0, 3.0)), bars: [])";
     let d = error(text);
-    assert_eq!(d.code.as_deref(), Some("W0010"));
+    assert_eq!(d.code, Some("W0010"));
     assert_eq!(pointed(text, &d), "[]");
 }
 
@@ -111,7 +111,7 @@ fn unknown_target_suggests_bar_names() {
            (name: "bar_c", center: (5.0, 11.0), length: 2.0)],
 )"#;
     let d = error(text);
-    assert_eq!(d.code.as_deref(), Some("W0012"));
+    assert_eq!(d.code, Some("W0012"));
     assert!(d.message.contains("`bar_b`"));
     assert_eq!(pointed(text, &d), "\"bar_b\"");
     assert!(d.help.unwrap().contains("`bar_a`"));
@@ -121,12 +121,12 @@ fn unknown_target_suggests_bar_names() {
 fn nan_and_infinity_are_rejected_where_written() {
     let text = MINIMAL.replace("(2.0, 3.0)", "(NaN, 3.0)");
     let d = error(&text);
-    assert_eq!(d.code.as_deref(), Some("W0020"));
+    assert_eq!(d.code, Some("W0020"));
     assert!(d.message.contains("bot.position[0]"), "{}", d.message);
     assert_eq!(pointed(&text, &d), "NaN");
     let text = MINIMAL.replace("length: 2.0", "length: inf");
     let d = error(&text);
-    assert_eq!(d.code.as_deref(), Some("W0020"));
+    assert_eq!(d.code, Some("W0020"));
     assert_eq!(pointed(&text, &d), "inf");
 }
 
@@ -134,7 +134,7 @@ fn nan_and_infinity_are_rejected_where_written() {
 fn negative_radius() {
     let text = MINIMAL.replace("position: (2.0, 3.0)", "position: (2.0, 3.0), radius: -0.5");
     let d = error(&text);
-    assert_eq!(d.code.as_deref(), Some("W0022"));
+    assert_eq!(d.code, Some("W0022"));
     assert!(d.message.contains("bot.radius"), "{}", d.message);
     assert_eq!(pointed(&text, &d), "-0.5");
     let text = MINIMAL.replace(
@@ -142,7 +142,7 @@ fn negative_radius() {
         "obstacles: [(center: (5.0, 5.0), radius: 0.0)], bars:",
     );
     let d = error(&text);
-    assert_eq!(d.code.as_deref(), Some("W0022"));
+    assert_eq!(d.code, Some("W0022"));
     assert!(d.message.contains("obstacles[0].radius"), "{}", d.message);
 }
 
@@ -151,7 +151,7 @@ fn dt_must_be_in_zero_one() {
     for dt in ["0.0", "-0.1", "1.5"] {
         let text = MINIMAL.replace("bot:", &format!("dt: {dt}, bot:"));
         let d = error(&text);
-        assert_eq!(d.code.as_deref(), Some("W0023"), "{dt}");
+        assert_eq!(d.code, Some("W0023"), "{dt}");
         assert_eq!(pointed(&text, &d), dt);
     }
     let text = MINIMAL.replace("bot:", "dt: 1.0, bot:");
@@ -165,7 +165,7 @@ fn bot_inside_obstacle() {
         "obstacles: [(center: (2.5, 3.0), radius: 1.0)], bars:",
     );
     let d = error(&text);
-    assert_eq!(d.code.as_deref(), Some("W0032"));
+    assert_eq!(d.code, Some("W0032"));
     assert_eq!(pointed(&text, &d), "(2.0, 3.0)");
     assert_eq!(d.labels.len(), 2);
 }
@@ -176,7 +176,7 @@ fn bot_on_a_bar_or_outside_the_world() {
     assert_eq!(error(&text).code.as_deref(), Some("W0033"));
     let text = MINIMAL.replace("(2.0, 3.0)", "(0.1, 3.0)");
     let d = error(&text);
-    assert_eq!(d.code.as_deref(), Some("W0031"));
+    assert_eq!(d.code, Some("W0031"));
     assert_eq!(pointed(&text, &d), "(0.1, 3.0)");
     let text = MINIMAL.replace("(12.0, 11.0)", "(19.5, 11.0)");
     assert_eq!(error(&text).code.as_deref(), Some("W0030"));
@@ -186,7 +186,7 @@ fn bot_on_a_bar_or_outside_the_world() {
 fn inconsistent_tolerances() {
     let text = MINIMAL.replace("bars:", "tolerances: (angle: 0.6), bars:");
     let d = error(&text);
-    assert_eq!(d.code.as_deref(), Some("W0024"));
+    assert_eq!(d.code, Some("W0024"));
     assert!(d.message.contains("`fov`"));
     let text = MINIMAL.replace("bars:", "tolerances: (zone_near: 5.0), bars:");
     assert_eq!(error(&text).code.as_deref(), Some("W0024"));
@@ -199,7 +199,7 @@ fn duplicate_bar_names_and_huge_numbers() {
         "length: 2.0), (name: \"a\", center: (5.0, 5.0), length: 1.0)]",
     );
     let d = error(&text);
-    assert_eq!(d.code.as_deref(), Some("W0011"));
+    assert_eq!(d.code, Some("W0011"));
     assert_eq!(d.labels.len(), 2);
     let text = MINIMAL.replace("bot:", "size: (1e300, 20.0), bot:");
     assert_eq!(error(&text).code.as_deref(), Some("W0021"));
@@ -209,7 +209,7 @@ fn duplicate_bar_names_and_huge_numbers() {
 fn wrong_type_is_a_shape_error() {
     let text = MINIMAL.replace("length: 2.0", "length: \"long\"");
     let d = error(&text);
-    assert_eq!(d.code.as_deref(), Some("W0005"));
+    assert_eq!(d.code, Some("W0005"));
 }
 
 #[test]
@@ -217,7 +217,7 @@ fn narrow_crisp_bands_are_linted() {
     let text = MINIMAL.replace("bars:", "tolerances: (line: 0.01, angle: 0.01), bars:");
     let world = World::from_ron(&text).unwrap();
     let lints = world.lints(&text);
-    let codes: Vec<_> = lints.iter().map(|d| d.code.as_deref().unwrap()).collect();
+    let codes: Vec<_> = lints.iter().map(|d| d.code.unwrap()).collect();
     assert_eq!(codes, ["W0050", "W0051"]);
     assert!(lints.iter().all(|d| !d.is_error()));
     assert_eq!(pointed(&text, &lints[0]), "0.01");
