@@ -173,13 +173,13 @@ fn bot_inside_obstacle() {
 #[test]
 fn bot_on_a_bar_or_outside_the_world() {
     let text = MINIMAL.replace("(2.0, 3.0)", "(12.5, 11.1)");
-    assert_eq!(error(&text).code.as_deref(), Some("W0033"));
+    assert_eq!(error(&text).code, Some("W0033"));
     let text = MINIMAL.replace("(2.0, 3.0)", "(0.1, 3.0)");
     let d = error(&text);
     assert_eq!(d.code, Some("W0031"));
     assert_eq!(pointed(&text, &d), "(0.1, 3.0)");
     let text = MINIMAL.replace("(12.0, 11.0)", "(19.5, 11.0)");
-    assert_eq!(error(&text).code.as_deref(), Some("W0030"));
+    assert_eq!(error(&text).code, Some("W0030"));
 }
 
 #[test]
@@ -189,7 +189,7 @@ fn inconsistent_tolerances() {
     assert_eq!(d.code, Some("W0024"));
     assert!(d.message.contains("`fov`"));
     let text = MINIMAL.replace("bars:", "tolerances: (zone_near: 5.0), bars:");
-    assert_eq!(error(&text).code.as_deref(), Some("W0024"));
+    assert_eq!(error(&text).code, Some("W0024"));
 }
 
 #[test]
@@ -202,7 +202,7 @@ fn duplicate_bar_names_and_huge_numbers() {
     assert_eq!(d.code, Some("W0011"));
     assert_eq!(d.labels.len(), 2);
     let text = MINIMAL.replace("bot:", "size: (1e300, 20.0), bot:");
-    assert_eq!(error(&text).code.as_deref(), Some("W0021"));
+    assert_eq!(error(&text).code, Some("W0021"));
 }
 
 #[test]
