@@ -3,4 +3,7 @@
 //! One test binary with modules, as ripgrep does: each module drives the real
 //! binary through `CARGO_BIN_EXE_trc` or the libraries directly.
 
+mod bad;
+mod compile_eval;
+mod netlists;
 mod util;

@@ -90,7 +90,14 @@ pub fn resolve<'a>(file: &'a File, entry: Option<&str>) -> Result<Program<'a>, V
         errors: &mut errors,
         edges: Vec::new(),
     };
-    for item in &file.items {
+    // A duplicate definition is reported once, above; checking its body
+    // against the other definition's name would only add confusing errors.
+    let registered = |item: &Item| match (item, items.get(item.name().name.as_str())) {
+        (Item::Pred(p), Some(ItemRef::Pred(q))) => std::ptr::eq(p, *q),
+        (Item::Seq(s), Some(ItemRef::Seq(t))) => std::ptr::eq(s, *t),
+        _ => false,
+    };
+    for item in file.items.iter().filter(|i| registered(i)) {
         checker.check_item(item);
     }
     let edges = std::mem::take(&mut checker.edges);

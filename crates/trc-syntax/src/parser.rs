@@ -75,9 +75,11 @@ fn check_nesting(text: &str) -> Result<(), Diagnostic> {
     Ok(())
 }
 
+/// A pair's byte range without the trailing whitespace that pest includes
+/// when an optional part (such as `args?`) was tried and not found.
 fn span(pair: &Pair<'_, Rule>) -> Span {
     let s = pair.as_span();
-    s.start()..s.end()
+    s.start()..s.start() + pair.as_str().trim_end().len()
 }
 
 fn ident(pair: Pair<'_, Rule>) -> Ident {
@@ -538,6 +540,9 @@ fn hint(text: &str, pos: usize, positives: &[Rule]) -> Option<String> {
         && prev.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_')
     {
         return Some("`-` is not allowed in names: write `facing_bar`, not `facing-bar`".into());
+    }
+    if rest.starts_with("/*") {
+        return Some("this comment is never closed: end it with `*/`".into());
     }
     if (rest.starts_with('&') && prev == Some('&')) || (rest.starts_with('|') && prev == Some('|'))
     {

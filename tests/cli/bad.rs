@@ -1,0 +1,69 @@
+//! The bad-input corpus: every file in `tests/bad/` must make `trc` exit 1
+//! with one located message (`FILE:LINE:COL`, the source line, a caret, a
+//! hint), never a panic. The exact message is a snapshot.
+
+use std::path::Path;
+
+use crate::util::{root, trc};
+
+fn relative(path: &Path) -> String {
+    path.strip_prefix(root())
+        .expect("inside the repository")
+        .to_string_lossy()
+        .into_owned()
+}
+
+fn check_located(file: &str, stderr: &str) {
+    assert!(
+        stderr.contains(&format!("{file}:")),
+        "no FILE:LINE:COL for {file}:\n{stderr}"
+    );
+    assert!(stderr.contains('^'), "no caret for {file}:\n{stderr}");
+    assert!(stderr.contains("help:"), "no hint for {file}:\n{stderr}");
+    assert!(!stderr.contains("panicked"), "panic on {file}:\n{stderr}");
+}
+
+#[test]
+fn bad_programs_give_located_errors() {
+    insta::glob!("../bad", "*.tr", |path: &Path| {
+        let file = relative(path);
+        let out = trc(&["compile", &file], "");
+        assert_eq!(out.code, 1, "exit code for {file}:\n{}", out.stderr);
+        assert!(out.stdout.is_empty(), "nothing half-written for {file}");
+        check_located(&file, &out.stderr);
+        let name = path
+            .file_stem()
+            .expect("name")
+            .to_string_lossy()
+            .into_owned();
+        insta::with_settings!({ snapshot_suffix => name, prepend_module_to_snapshot => false }, {
+            insta::assert_snapshot!("bad_program", out.stderr);
+        });
+    });
+}
+
+#[test]
+fn bad_frames_give_located_errors() {
+    insta::glob!("../bad/frames", "*.jsonl", |path: &Path| {
+        let file = relative(path);
+        let frames = std::fs::read_to_string(path).expect("frames readable");
+        let out = trc(&["eval", "programs/bar_grab.tr"], &frames);
+        assert_eq!(out.code, 1, "exit code for {file}:\n{}", out.stderr);
+        check_located("<stdin>", &out.stderr);
+        // Lines before the bad one have been answered.
+        let good_lines = frames.lines().count() - 1;
+        assert_eq!(
+            out.stdout.lines().count(),
+            good_lines,
+            "answered lines for {file}"
+        );
+        let name = path
+            .file_stem()
+            .expect("name")
+            .to_string_lossy()
+            .into_owned();
+        insta::with_settings!({ snapshot_suffix => name, prepend_module_to_snapshot => false }, {
+            insta::assert_snapshot!("bad_frames", format!("{}--- stderr\n{}", out.stdout, out.stderr));
+        });
+    });
+}
