@@ -2,11 +2,10 @@
 //! with one located message (`FILE:LINE:COL`, the source line, a caret, a
 //! hint), never a panic. The exact message is a snapshot.
 
-use std::path::Path;
 
 use crate::util::{root, trc};
 
-fn relative(path: &Path) -> String {
+fn relative(path: &std::path::Path) -> String {
     path.strip_prefix(root())
         .expect("inside the repository")
         .to_string_lossy()
@@ -25,7 +24,7 @@ fn check_located(file: &str, stderr: &str) {
 
 #[test]
 fn bad_programs_give_located_errors() {
-    insta::glob!("../bad", "*.tr", |path: &Path| {
+    insta::glob!("../bad", "*.tr", |path: &std::path::Path| {
         let file = relative(path);
         let out = trc(&["compile", &file], "");
         assert_eq!(out.code, 1, "exit code for {file}:\n{}", out.stderr);
@@ -44,7 +43,7 @@ fn bad_programs_give_located_errors() {
 
 #[test]
 fn bad_frames_give_located_errors() {
-    insta::glob!("../bad/frames", "*.jsonl", |path: &Path| {
+    insta::glob!("../bad/frames", "*.jsonl", |path: &std::path::Path| {
         let file = relative(path);
         let frames = std::fs::read_to_string(path).expect("frames readable");
         let out = trc(&["eval", "programs/bar_grab.tr"], &frames);

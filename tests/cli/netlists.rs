@@ -1,11 +1,10 @@
 //! The lowered netlist of every program in `programs/`, as RON snapshots.
 //! Adding a program adds a snapshot; a changed lowering shows up as a diff.
 
-use std::path::Path;
 
 #[test]
 fn every_program_lowers_to_its_snapshot() {
-    insta::glob!("../../programs", "*.tr", |path: &Path| {
+    insta::glob!("../../programs", "*.tr", |path: &std::path::Path| {
         let text = std::fs::read_to_string(path).expect("program readable");
         let netlist = trc_netlist::compile(&text, None)
             .unwrap_or_else(|d| panic!("{} does not compile: {d:?}", path.display()));
