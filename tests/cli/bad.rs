@@ -2,7 +2,6 @@
 //! with one located message (`FILE:LINE:COL`, the source line, a caret, a
 //! hint), never a panic. The exact message is a snapshot.
 
-
 use crate::util::{root, trc};
 
 fn relative(path: &std::path::Path) -> String {

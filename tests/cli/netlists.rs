@@ -1,7 +1,6 @@
 //! The lowered netlist of every program in `programs/`, as RON snapshots.
 //! Adding a program adds a snapshot; a changed lowering shows up as a diff.
 
-
 #[test]
 fn every_program_lowers_to_its_snapshot() {
     insta::glob!("../../programs", "*.tr", |path: &std::path::Path| {

@@ -26,13 +26,26 @@ pub enum TNorm {
     Lukasiewicz,
 }
 
+/// The norms are written so that 1 and 0 are *exact* identities and
+/// annihilators in floating point (`T(a, 1) = a`, `S(a, 1) = 1`, ...), as they
+/// are mathematically. Lowering folds those identities, so without this a
+/// folded gate and an evaluated one could differ by a rounding error, which
+/// `somewhat` (√x near 0) would magnify far beyond 1e-9.
 impl TNorm {
     #[inline]
     pub fn and(self, a: f64, b: f64) -> f64 {
         match self {
             TNorm::Min => a.min(b),
             TNorm::Product => a * b,
-            TNorm::Lukasiewicz => (a + b - 1.0).max(0.0),
+            TNorm::Lukasiewicz => {
+                if a == 1.0 {
+                    b
+                } else if b == 1.0 {
+                    a
+                } else {
+                    (a + b - 1.0).max(0.0)
+                }
+            }
         }
     }
 
@@ -40,7 +53,13 @@ impl TNorm {
     pub fn or(self, a: f64, b: f64) -> f64 {
         match self {
             TNorm::Min => a.max(b),
-            TNorm::Product => a + b - a * b,
+            TNorm::Product => {
+                if a == 1.0 || b == 1.0 {
+                    1.0
+                } else {
+                    a + b - a * b
+                }
+            }
             TNorm::Lukasiewicz => (a + b).min(1.0),
         }
     }

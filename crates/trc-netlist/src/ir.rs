@@ -239,7 +239,7 @@ pub struct EisaBlock {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Channel {
-    /// The action's name with its name arguments: `move`, `grab(a)`.
+    /// The primitive action's name: `move`, `grab`.
     pub key: String,
 }
 

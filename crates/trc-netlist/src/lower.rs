@@ -466,8 +466,10 @@ impl<'a> Builder<'a> {
                 calls.push((seq, args, action));
                 continue;
             }
+            // The channel is the action's name; name arguments (after
+            // substitution) are accepted but select nothing: a world reads one
+            // number per channel. At most one number is the value.
             let mut value = None;
-            let mut names = Vec::new();
             for (bound, arg) in args.into_iter().zip(&action.args) {
                 match bound.value {
                     ArgValue::Number(v) if value.is_none() => value = Some(v),
@@ -484,10 +486,10 @@ impl<'a> Builder<'a> {
                             env,
                         ));
                     }
-                    name @ ArgValue::Name(_) => names.push(name),
+                    ArgValue::Name(_) => {}
                 }
             }
-            let channel = self.channel(key(&action.name.name, &names));
+            let channel = self.channel(action.name.name.clone());
             self.actions.push(ActionOutput {
                 block,
                 channel,
