@@ -40,6 +40,18 @@ pub enum Command {
         | trc eval programs/bar_grab.tr --mode fuzzy"
     )]
     Eval(EvalCmdArgs),
+    /// Draw the program's circuit as Graphviz DOT: EISA blocks or the naive circuit.
+    #[command(after_help = "Examples:\n  \
+        trc dot programs/bar_grab.tr | dot -Tsvg -o bar_grab.svg\n  \
+        trc dot programs/bar_grab.tr --form naive -o bar_grab_naive.dot\n\n\
+        See docs/circuits.md for the two forms.")]
+    Dot(DotArgs),
+    /// Count the circuit's rules, gates and wires, in EISA and naive form.
+    #[command(after_help = "Examples:\n  \
+        trc stats programs/bar_grab.tr\n  \
+        trc stats programs/bar_grab.tr --json\n\n\
+        See docs/circuits.md for how gates and wires are counted and the JSON fields.")]
+    Stats(StatsArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -140,9 +152,46 @@ pub struct EvalCmdArgs {
     pub entry: Option<String>,
 }
 
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FormArg {
+    /// One EISA block per rule, chained Quelch -> Enable (Katz, figure 4).
+    Eisa,
+    /// One n-ary conjunction per rule (Katz, figure 2b).
+    Naive,
+}
+
+#[derive(Debug, Args)]
+pub struct DotArgs {
+    /// The program: a `.tr` source or a compiled netlist.
+    pub program: PathBuf,
+    /// Which circuit to draw.
+    #[arg(long, value_enum, default_value_t = FormArg::Eisa)]
+    pub form: FormArg,
+    /// Write the DOT text here instead of stdout (written whole or not at all).
+    #[arg(short, long, value_name = "OUT")]
+    pub output: Option<PathBuf>,
+    /// The entry sequence (default: the one marked `main`, else the only one).
+    #[arg(long, value_name = "NAME")]
+    pub entry: Option<String>,
+}
+
+#[derive(Debug, Args)]
+pub struct StatsArgs {
+    /// The program: a `.tr` source or a compiled netlist.
+    pub program: PathBuf,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// The entry sequence (default: the one marked `main`, else the only one).
+    #[arg(long, value_name = "NAME")]
+    pub entry: Option<String>,
+}
+
 pub fn dispatch(cli: Cli) -> CmdResult {
     match cli.command {
         Command::Compile(args) => crate::cmd_compile::run(&args),
         Command::Eval(args) => crate::cmd_eval::run(&args),
+        Command::Dot(args) => crate::cmd_dot::run(&args),
+        Command::Stats(args) => crate::cmd_stats::run(&args),
     }
 }

@@ -7,7 +7,9 @@
 
 mod cli;
 mod cmd_compile;
+mod cmd_dot;
 mod cmd_eval;
+mod cmd_stats;
 mod program;
 mod report;
 

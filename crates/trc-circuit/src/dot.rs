@@ -1,0 +1,331 @@
+//! Graphviz DOT of a netlist's circuit, in EISA or naive form.
+//!
+//! Layout: top to bottom. Percepts are sources (`rank=source`, the top row),
+//! channels are sinks (`rank=sink`, the bottom row); in between, the
+//! condition gates, then each instance in its own cluster with its rules in
+//! order, and the action outputs. Node ids are derived from netlist indices
+//! and everything is written in index order, so the output is byte-identical
+//! across runs.
+//!
+//! Node ids: `p{input}` percepts, `g{node}` condition gates and constants,
+//! `b{block}` EISA blocks, `and{block}`/`not{block}` naive gates, `a{output}`
+//! action outputs, `c{channel}` channels, `enable` the entry's Enable (1).
+
+use std::fmt::Write;
+
+use trc_netlist::Netlist;
+use trc_netlist::ir::{Compare, Instance, Membership, Node, NodeId};
+
+use crate::{Form, condition_nodes};
+
+/// The DOT text of `netlist`'s circuit in `form`.
+pub fn dot(netlist: &Netlist, form: Form) -> String {
+    let mut out = String::with_capacity(256 * (netlist.blocks.len() + netlist.nodes.len() + 8));
+    let form_name = match form {
+        Form::Eisa => "EISA form",
+        Form::Naive => "naive form",
+    };
+    let title = format!(
+        "{}: {form_name} ({} rules, {} instance{})",
+        netlist.entry,
+        netlist.blocks.len(),
+        netlist.instances.len(),
+        if netlist.instances.len() == 1 {
+            ""
+        } else {
+            "s"
+        }
+    );
+    let _ = writeln!(out, "digraph {} {{", quote(&netlist.entry));
+    let _ = writeln!(
+        out,
+        "  graph [rankdir=TB, newrank=true, nodesep=0.25, ranksep=0.35, fontname=\"Helvetica\", \
+         fontsize=12, labelloc=t, label={}];",
+        quote(&title)
+    );
+    out.push_str("  node [fontname=\"Helvetica\", fontsize=10];\n");
+    out.push_str("  edge [fontname=\"Helvetica\", fontsize=9, arrowsize=0.6];\n");
+
+    percepts(&mut out, netlist);
+    conditions(&mut out, netlist);
+    out.push_str("  enable [label=\"Enable 1\", shape=plaintext];\n");
+    for (k, inst) in netlist.instances.iter().enumerate() {
+        match form {
+            Form::Eisa => eisa_instance(&mut out, netlist, k, inst),
+            Form::Naive => naive_instance(&mut out, netlist, k, inst),
+        }
+    }
+    actions(&mut out, netlist, form);
+    channels(&mut out, netlist);
+    out.push_str("}\n");
+    out
+}
+
+fn percepts(out: &mut String, netlist: &Netlist) {
+    out.push_str("  // Percepts\n  subgraph percepts {\n    rank=source;\n");
+    for (i, input) in netlist.inputs.iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "    p{i} [label={}, shape=ellipse];",
+            quote(&input.key)
+        );
+    }
+    out.push_str("  }\n");
+}
+
+/// Where a condition signal comes from: a percept's node or a gate's.
+fn source(netlist: &Netlist, id: NodeId) -> String {
+    match netlist.nodes[id as usize] {
+        Node::Percept(i) => format!("p{i}"),
+        _ => format!("g{id}"),
+    }
+}
+
+fn conditions(out: &mut String, netlist: &Netlist) {
+    out.push_str("  // Condition gates\n");
+    for id in condition_nodes(netlist) {
+        let node = &netlist.nodes[id as usize];
+        let label = match *node {
+            Node::Percept(_) => continue,
+            Node::Const(v) => {
+                let _ = writeln!(out, "  g{id} [label={}, shape=plaintext];", quote(&num(v)));
+                continue;
+            }
+            Node::Not(_) => "NOT".to_string(),
+            Node::Very(_) => "VERY".to_string(),
+            Node::Somewhat(_) => "SOMEWHAT".to_string(),
+            Node::And(..) => "AND".to_string(),
+            Node::Or(..) => "OR".to_string(),
+            Node::Member(_, m) => format!("MF\n{}", membership(m)),
+            Node::Cmp(_, op, t) => format!("CMP\n{} {}", compare(op), num(t)),
+        };
+        let _ = writeln!(
+            out,
+            "  g{id} [label={}, shape=box, fontsize=8, height=0.25, margin=\"0.05,0.02\"];",
+            quote(&label)
+        );
+        match *node {
+            Node::Member(i, _) | Node::Cmp(i, _, _) => {
+                let _ = writeln!(out, "  p{i} -> g{id};");
+            }
+            _ => {
+                for op in node.operands() {
+                    let _ = writeln!(out, "  {} -> g{id};", source(netlist, op));
+                }
+            }
+        }
+    }
+}
+
+fn cluster_label(inst: &Instance) -> String {
+    let mut label = format!("{}{}", inst.prefix, inst.seq);
+    if !inst.args.is_empty() {
+        let args: Vec<String> = inst.args.iter().map(ToString::to_string).collect();
+        let _ = write!(label, "({})", args.join(", "));
+    }
+    label
+}
+
+fn open_cluster(out: &mut String, k: usize, inst: &Instance) {
+    let _ = writeln!(
+        out,
+        "  subgraph cluster_i{k} {{\n    label={};\n    style=rounded;\n    color=gray50;",
+        quote(&cluster_label(inst))
+    );
+}
+
+fn eisa_instance(out: &mut String, netlist: &Netlist, k: usize, inst: &Instance) {
+    let _ = writeln!(out, "  // Instance {k}");
+    open_cluster(out, k, inst);
+    for &b in &inst.blocks {
+        let block = &netlist.blocks[b as usize];
+        let text = [
+            block.id.as_str(),
+            block.condition.as_str(),
+            &format!("-> {}", block.action),
+        ]
+        .map(record_escape)
+        .join("\\n");
+        let label = format!("{{{{<e>E|<i>I}}|{text}|{{<q>Q|<a>A}}}}");
+        let _ = writeln!(out, "    b{b} [shape=record, label=\"{label}\"];");
+    }
+    out.push_str("  }\n");
+    let enable = match inst.caller {
+        None => "enable".to_string(),
+        Some(c) => format!("b{c}:a:s"),
+    };
+    let mut prev = enable;
+    for &b in &inst.blocks {
+        let style = if prev.starts_with('b') && prev.ends_with(":q:s") {
+            " [penwidth=1.5]"
+        } else {
+            " [style=dashed]"
+        };
+        let _ = writeln!(out, "  {prev} -> b{b}:e:n{style};");
+        prev = format!("b{b}:q:s");
+    }
+    for &b in &inst.blocks {
+        let input = netlist.blocks[b as usize].input;
+        let _ = writeln!(out, "  {} -> b{b}:i:n;", source(netlist, input));
+    }
+}
+
+fn naive_instance(out: &mut String, netlist: &Netlist, k: usize, inst: &Instance) {
+    let _ = writeln!(out, "  // Instance {k}");
+    open_cluster(out, k, inst);
+    let last = inst.blocks.len().saturating_sub(1);
+    for (i, &b) in inst.blocks.iter().enumerate() {
+        let block = &netlist.blocks[b as usize];
+        if i < last {
+            let _ = writeln!(
+                out,
+                "    not{b} [label={}, shape=box, fontsize=8, height=0.25];",
+                quote(&format!("NOT\n{}", block.id))
+            );
+        }
+        let label = format!(
+            "AND ({} inputs)\n{}\n{}\n-> {}",
+            i + 2,
+            block.id,
+            block.condition,
+            block.action
+        );
+        let _ = writeln!(out, "    and{b} [label={}, shape=box];", quote(&label));
+        // One layer per rule, as in figure 2b: the rule's conjunction and
+        // its condition's negation side by side, the layers in rule order.
+        if i < last {
+            let _ = writeln!(out, "    {{ rank=same; and{b}; not{b}; }}");
+        }
+    }
+    for pair in inst.blocks.windows(2) {
+        let _ = writeln!(out, "    and{} -> and{} [style=invis];", pair[0], pair[1]);
+    }
+    out.push_str("  }\n");
+    let enable = match inst.caller {
+        None => "enable".to_string(),
+        Some(c) => format!("and{c}"),
+    };
+    for (i, &b) in inst.blocks.iter().enumerate() {
+        let k_src = source(netlist, netlist.blocks[b as usize].input);
+        let _ = writeln!(out, "  {enable} -> and{b} [style=dashed];");
+        for &higher in &inst.blocks[..i] {
+            let _ = writeln!(out, "  not{higher} -> and{b};");
+        }
+        let _ = writeln!(out, "  {k_src} -> and{b} [penwidth=1.5];");
+        if i < last {
+            let _ = writeln!(out, "  {k_src} -> not{b};");
+        }
+    }
+}
+
+fn actions(out: &mut String, netlist: &Netlist, form: Form) {
+    out.push_str("  // Action outputs\n");
+    for (j, a) in netlist.actions.iter().enumerate() {
+        let channel = &netlist.channels[a.channel as usize].key;
+        let label = if a.value == 1.0 {
+            channel.clone()
+        } else {
+            format!("{channel} × {}", num(a.value))
+        };
+        let _ = writeln!(
+            out,
+            "  a{j} [label={}, shape=box, style=rounded];",
+            quote(&label)
+        );
+        let from = match form {
+            Form::Eisa => format!("b{}:a:s", a.block),
+            Form::Naive => format!("and{}", a.block),
+        };
+        let _ = writeln!(out, "  {from} -> a{j};\n  a{j} -> c{};", a.channel);
+    }
+}
+
+fn channels(out: &mut String, netlist: &Netlist) {
+    out.push_str("  // Channels\n  subgraph channels {\n    rank=sink;\n");
+    for (c, channel) in netlist.channels.iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "    c{c} [label={}, shape=doubleoctagon];",
+            quote(&channel.key)
+        );
+    }
+    out.push_str("  }\n");
+}
+
+fn num(v: f64) -> String {
+    format!("{v}")
+}
+
+fn membership(m: Membership) -> String {
+    let (name, points): (&str, Vec<f64>) = match m {
+        Membership::Up(a, b) => ("up", vec![a, b]),
+        Membership::Down(a, b) => ("down", vec![a, b]),
+        Membership::Tri(a, b, c) => ("tri", vec![a, b, c]),
+        Membership::Trap(a, b, c, d) => ("trap", vec![a, b, c, d]),
+    };
+    let points: Vec<String> = points.into_iter().map(num).collect();
+    format!("{name}({})", points.join(", "))
+}
+
+fn compare(op: Compare) -> &'static str {
+    match op {
+        Compare::Lt => "<",
+        Compare::Le => "<=",
+        Compare::Gt => ">",
+        Compare::Ge => ">=",
+    }
+}
+
+/// Text for inside a DOT double-quoted string. A backslash is doubled (it
+/// starts Graphviz escapes such as `\n` and `\N`), a quote escaped, and `&`
+/// written as `&amp;` because Graphviz decodes HTML entities in labels
+/// (`a &lt; b` would otherwise show `a < b`). Newlines become `\n`.
+fn escape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '\\' => out.push_str("\\\\"),
+            '"' => out.push_str("\\\""),
+            '&' => out.push_str("&amp;"),
+            '\n' => out.push_str("\\n"),
+            '\r' => {}
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// A DOT double-quoted string.
+fn quote(text: &str) -> String {
+    format!("\"{}\"", escape(text))
+}
+
+/// Text for one field of a record label: as [`escape`], and the characters
+/// that structure a record (`{ } | < >`) escaped with a backslash.
+fn record_escape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '{' | '}' | '|' | '<' | '>' => {
+                out.push('\\');
+                out.push(c);
+            }
+            c => out.push_str(&escape(c.encode_utf8(&mut [0; 4]))),
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn record_fields_escape_structure_and_entities() {
+        assert_eq!(
+            record_escape(r#"a | b & c < 1 {x} "q" \"#),
+            r#"a \| b &amp; c \< 1 \{x\} \"q\" \\"#
+        );
+        assert_eq!(escape("a\nb"), "a\\nb");
+    }
+}

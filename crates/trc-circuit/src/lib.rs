@@ -1,0 +1,89 @@
+//! Circuit diagrams and circuit-size figures of a compiled T-R program.
+//!
+//! A [`Netlist`] is drawn in one of two [`Form`]s, after Katz's paper:
+//!
+//! - [`Form::Eisa`] (figure 4): every rule is one EISA block with inputs
+//!   Enable and Input (K_i) and outputs Quelch = T(E, !K) and
+//!   Activate = T(E, K); each block's Quelch enables the next block.
+//! - [`Form::Naive`] (figure 2b): every rule is one n-ary conjunction of its
+//!   instance's Enable, the negations of all higher conditions and its own
+//!   condition.
+//!
+//! Both forms share the condition sub-circuits (the gates computing each K_i
+//! from the percepts, as the netlist hash-conses them) and the action
+//! outputs; they differ only in how rules are combined. [`stats`] counts gates
+//! and wires of both forms by the definitions in `docs/circuits.md`, which
+//! are those of the drawn circuits with EISA blocks unfolded into their three
+//! gates: the netlist itself folds constants and shares gates, so its own
+//! gate count ([`Netlist::gate_count`]) is reported separately.
+//!
+//! Nothing here does I/O; output is deterministic (no hash-map iteration).
+
+mod dot;
+mod stats;
+
+pub use dot::dot;
+pub use stats::{FormStats, Stats, stats};
+
+use trc_netlist::Netlist;
+use trc_netlist::ir::{Node, NodeId};
+
+/// Which circuit to draw.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Form {
+    /// One EISA block per rule, chained Quelch -> Enable (Katz, figure 4).
+    Eisa,
+    /// One n-ary conjunction per rule (Katz, figure 2b).
+    Naive,
+}
+
+/// The nodes of the condition sub-circuits: every netlist node that some
+/// rule's condition K_i reads, directly or through other gates, in
+/// ascending (topological) order. Includes the leaves (constants, percepts).
+pub(crate) fn condition_nodes(netlist: &Netlist) -> Vec<NodeId> {
+    let mut used = vec![false; netlist.nodes.len()];
+    for b in &netlist.blocks {
+        if let Some(u) = used.get_mut(b.input as usize) {
+            *u = true;
+        }
+    }
+    // Operands come before their gate, so one backward pass marks them all.
+    for i in (0..netlist.nodes.len()).rev() {
+        if used[i] {
+            for op in netlist.nodes[i].operands() {
+                used[op as usize] = true;
+            }
+        }
+    }
+    (0..netlist.nodes.len() as NodeId)
+        .filter(|&i| used[i as usize])
+        .collect()
+}
+
+/// Whether a node computes something (a gate) rather than passing on an
+/// input or a constant (a source).
+pub(crate) fn is_gate(node: &Node) -> bool {
+    !matches!(node, Node::Const(_) | Node::Percept(_))
+}
+
+/// The wires into one condition gate: one per operand, plus one from the
+/// numeric percept a membership function or comparison reads.
+pub(crate) fn gate_fan_in(node: &Node) -> usize {
+    match node {
+        Node::Member(..) | Node::Cmp(..) => 1,
+        other => other.operands().count(),
+    }
+}
+
+/// A generated single-sequence program of `rules` rules (at least 1), as used
+/// for the growth figures in `docs/circuits.md`: rule i reads its own percept
+/// `k{i}`; the first rule (the goal) does `nil`, every other rule `move`.
+pub fn chain_program(rules: usize) -> String {
+    let mut text = String::from("main seq chain {\n");
+    for i in 1..=rules.max(1) {
+        let action = if i == 1 { "nil" } else { "move" };
+        text.push_str(&format!("    k{i} -> {action};\n"));
+    }
+    text.push_str("}\n");
+    text
+}

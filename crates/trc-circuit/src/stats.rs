@@ -1,0 +1,153 @@
+//! Circuit-size figures of both forms; the definitions are in
+//! `docs/circuits.md` and repeated on each field.
+
+use serde::Serialize;
+use trc_netlist::Netlist;
+
+use crate::{condition_nodes, gate_fan_in, is_gate};
+
+/// The size of one form of the circuit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct FormStats {
+    /// Gates: condition gates plus the gates that combine rules.
+    pub gates: usize,
+    /// Wires: connections from one source (a percept, a constant, a gate's
+    /// output) to one gate input or one channel; a fan-out of k is k wires.
+    pub wires: usize,
+}
+
+/// Circuit-size figures of a netlist, in both forms.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct Stats {
+    /// The entry sequence.
+    pub entry: String,
+    /// Rules over all instances (EISA blocks).
+    pub rules: usize,
+    /// Sequence instances: the entry and one per sub-sequence call site.
+    pub instances: usize,
+    /// Distinct sequences among the instances.
+    pub sequences: usize,
+    /// Percept inputs (truth and numeric).
+    pub percepts: usize,
+    /// Output channels.
+    pub channels: usize,
+    /// Action outputs: (rule, channel, value) connections.
+    pub actions: usize,
+    /// Distinct gates computing the rules' conditions from the percepts
+    /// (NOT, AND, OR, VERY, SOMEWHAT, MF, CMP), shared as the netlist shares them.
+    pub condition_gates: usize,
+    /// Wires into the condition gates.
+    pub condition_wires: usize,
+    /// The compiled netlist's own gate count (constants folded, gates shared),
+    /// as `trc bench` reports it.
+    pub netlist_gates: usize,
+    /// Figure 4: three gates (NOT, two ANDs) and five internal wires per rule.
+    pub eisa: FormStats,
+    /// Figure 2b: per instance of n rules, n conjunctions and n - 1 NOTs.
+    pub naive: FormStats,
+}
+
+/// Counts both forms of `netlist`'s circuit.
+pub fn stats(netlist: &Netlist) -> Stats {
+    let mut condition_gates = 0;
+    let mut condition_wires = 0;
+    for id in condition_nodes(netlist) {
+        let node = &netlist.nodes[id as usize];
+        if is_gate(node) {
+            condition_gates += 1;
+            condition_wires += gate_fan_in(node);
+        }
+    }
+    let rules = netlist.blocks.len();
+    let actions = netlist.actions.len();
+
+    // EISA block (figure 4b): Q = AND(E, NOT(K)), A = AND(E, K). Wires
+    // E->AND_Q, E->AND_A, K->NOT, K->AND_A, NOT->AND_Q; the block's Quelch is
+    // the next block's E and its Activate the source of its action outputs
+    // and of its sub-sequences' E, so those are counted where they end.
+    let eisa = FormStats {
+        gates: condition_gates + 3 * rules,
+        wires: condition_wires + 5 * rules + actions,
+    };
+
+    // Naive (figure 2b), per instance of n rules: rule i is an AND of
+    // E, !K_1..!K_{i-1}, K_i (i + 1 wires); K_1..K_{n-1} are each negated
+    // once (one wire each) and the negation fanned out to the lower rules.
+    let mut naive_gates = condition_gates;
+    let mut naive_wires = condition_wires + actions;
+    for inst in &netlist.instances {
+        let n = inst.blocks.len();
+        if n == 0 {
+            continue;
+        }
+        naive_gates += 2 * n - 1;
+        naive_wires += (n - 1) + n * (n + 1) / 2 + n;
+    }
+    let naive = FormStats {
+        gates: naive_gates,
+        wires: naive_wires,
+    };
+
+    let mut sequences: Vec<&str> = netlist.instances.iter().map(|i| i.seq.as_str()).collect();
+    sequences.sort_unstable();
+    sequences.dedup();
+
+    Stats {
+        entry: netlist.entry.clone(),
+        rules,
+        instances: netlist.instances.len(),
+        sequences: sequences.len(),
+        percepts: netlist.inputs.len(),
+        channels: netlist.channels.len(),
+        actions,
+        condition_gates,
+        condition_wires,
+        netlist_gates: netlist.gate_count(),
+        eisa,
+        naive,
+    }
+}
+
+impl Stats {
+    /// One JSON object on one line (the format of `trc stats --json`).
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).expect("stats serialise")
+    }
+
+    /// An aligned table: one row per figure, columns EISA and naive.
+    pub fn to_table(&self) -> String {
+        let shared = |v: usize| (v, v);
+        let rows: [(&str, (usize, usize)); 10] = [
+            ("rules", shared(self.rules)),
+            ("instances", shared(self.instances)),
+            ("sequences", shared(self.sequences)),
+            ("percepts", shared(self.percepts)),
+            ("channels", shared(self.channels)),
+            ("action outputs", shared(self.actions)),
+            ("condition gates", shared(self.condition_gates)),
+            ("condition wires", shared(self.condition_wires)),
+            ("gates", (self.eisa.gates, self.naive.gates)),
+            ("wires", (self.eisa.wires, self.naive.wires)),
+        ];
+        let name_w = rows.iter().map(|r| r.0.len()).max().unwrap_or(0);
+        let num_w = rows
+            .iter()
+            .map(|(_, (a, b))| a.to_string().len().max(b.to_string().len()))
+            .max()
+            .unwrap_or(0)
+            .max("naive".len());
+        let mut out = format!("entry {}\n", self.entry);
+        out.push_str(&format!(
+            "{:<name_w$}  {:>num_w$}  {:>num_w$}\n",
+            "", "EISA", "naive"
+        ));
+        for (name, (a, b)) in rows {
+            out.push_str(&format!("{name:<name_w$}  {a:>num_w$}  {b:>num_w$}\n"));
+        }
+        out.push_str(&format!(
+            "(the compiled netlist, constants folded and gates shared, has {} gates)\n",
+            self.netlist_gates
+        ));
+        out
+    }
+}
