@@ -24,7 +24,17 @@ fn dot_writes_to_a_file_and_reads_netlists() {
     let dir = temp_dir("dot-out");
     let netlist = dir.join("bar_grab.json");
     let netlist = netlist.to_str().expect("utf-8 path");
-    let compiled = trc(&["compile", "programs/bar_grab.tr", "--format", "json", "-o", netlist], "");
+    let compiled = trc(
+        &[
+            "compile",
+            "programs/bar_grab.tr",
+            "--format",
+            "json",
+            "-o",
+            netlist,
+        ],
+        "",
+    );
     assert_eq!(compiled.code, 0, "stderr: {}", compiled.stderr);
     let target = dir.join("bar_grab.dot");
     let target = target.to_str().expect("utf-8 path");
@@ -63,7 +73,11 @@ fn stats_table_has_both_columns() {
     assert_eq!(out.code, 0, "stderr: {}", out.stderr);
     let header = out.stdout.lines().nth(1).expect("header row");
     assert!(header.trim_start().starts_with("EISA") && header.ends_with("naive"));
-    assert!(out.stdout.lines().any(|l| l.split_whitespace().eq(["wires", "39", "41"])));
+    assert!(
+        out.stdout
+            .lines()
+            .any(|l| l.split_whitespace().eq(["wires", "39", "41"]))
+    );
 }
 
 #[test]

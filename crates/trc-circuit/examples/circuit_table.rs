@@ -11,10 +11,13 @@ use std::time::Instant;
 use trc_circuit::{Form, chain_program, dot, stats};
 
 fn main() {
-    println!("| rules | EISA gates | EISA wires | naive gates | naive wires | naive / EISA wires |");
+    println!(
+        "| rules | EISA gates | EISA wires | naive gates | naive wires | naive / EISA wires |"
+    );
     println!("| ---: | ---: | ---: | ---: | ---: | ---: |");
     for n in [6, 10, 100, 1_000, 10_000] {
-        let netlist = trc_netlist::compile(&chain_program(n), None).expect("generated program compiles");
+        let netlist =
+            trc_netlist::compile(&chain_program(n), None).expect("generated program compiles");
         let s = stats(&netlist);
         println!(
             "| {n} | {} | {} | {} | {} | {:.1} |",

@@ -4,7 +4,8 @@
 use trc_circuit::{Form, FormStats, chain_program, dot, stats};
 
 fn sizes(n: usize) -> (FormStats, FormStats) {
-    let netlist = trc_netlist::compile(&chain_program(n), None).expect("generated program compiles");
+    let netlist =
+        trc_netlist::compile(&chain_program(n), None).expect("generated program compiles");
     let s = stats(&netlist);
     assert_eq!(s.rules, n);
     assert_eq!(s.condition_gates, 0, "each rule reads one percept");
@@ -19,7 +20,11 @@ fn exact_formulas_for_generated_chains() {
         assert_eq!(eisa.gates, 3 * n, "n = {n}");
         assert_eq!(eisa.wires, 5 * n + actions, "n = {n}");
         assert_eq!(naive.gates, 2 * n - 1, "n = {n}");
-        assert_eq!(naive.wires, n * (n + 1) / 2 + 2 * n - 1 + actions, "n = {n}");
+        assert_eq!(
+            naive.wires,
+            n * (n + 1) / 2 + 2 * n - 1 + actions,
+            "n = {n}"
+        );
     }
 }
 
@@ -31,9 +36,15 @@ fn naive_wires_have_constant_second_differences_eisa_constant_first() {
     let naive: Vec<i64> = ns.iter().map(|&n| sizes(n).1.wires as i64).collect();
     let diff = |v: &[i64]| v.windows(2).map(|w| w[1] - w[0]).collect::<Vec<_>>();
     let e1 = diff(&eisa);
-    assert!(e1.iter().all(|&d| d == e1[0]), "EISA first differences {e1:?}");
+    assert!(
+        e1.iter().all(|&d| d == e1[0]),
+        "EISA first differences {e1:?}"
+    );
     let n2 = diff(&diff(&naive));
-    assert!(n2.iter().all(|&d| d == n2[0] && d > 0), "naive second differences {n2:?}");
+    assert!(
+        n2.iter().all(|&d| d == n2[0] && d > 0),
+        "naive second differences {n2:?}"
+    );
     // Step 10: the n(n+1)/2 term's second difference is 10 * 10.
     assert_eq!(n2[0], 100);
 }

@@ -12,7 +12,10 @@ fn check(dir: &str, path: &Path) {
     let text = std::fs::read_to_string(path).expect("readable program");
     let netlist = trc_netlist::compile(&text, None)
         .unwrap_or_else(|d| panic!("{} does not compile: {d:?}", path.display()));
-    let stem = path.file_stem().and_then(|s| s.to_str()).expect("file stem");
+    let stem = path
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .expect("file stem");
     insta::with_settings!({ snapshot_suffix => format!("{dir}_{stem}"), prepend_module_to_snapshot => false }, {
         insta::assert_snapshot!("eisa", dot(&netlist, Form::Eisa));
         insta::assert_snapshot!("naive", dot(&netlist, Form::Naive));
@@ -27,7 +30,9 @@ fn example_programs() {
 
 #[test]
 fn circuit_fixtures() {
-    insta::glob!("../../../tests/circuits", "*.tr", |path| check("circuits", path));
+    insta::glob!("../../../tests/circuits", "*.tr", |path| check(
+        "circuits", path
+    ));
 }
 
 #[test]
