@@ -5,5 +5,6 @@
 
 mod bad;
 mod compile_eval;
+mod dot;
 mod netlists;
 mod util;
