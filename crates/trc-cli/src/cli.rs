@@ -40,6 +40,16 @@ pub enum Command {
         | trc eval programs/bar_grab.tr --mode fuzzy"
     )]
     Eval(EvalCmdArgs),
+    /// Run the program against Botworld and print a trace, one record per tick.
+    #[command(
+        after_help = "Exit status: 0 when the goal was reached, 3 when --ticks ran out first.\n\n\
+        Examples:\n  \
+        trc run programs/bar_grab.tr\n  \
+        trc run programs/bar_grab.tr --mode fuzzy --format jsonl\n  \
+        trc run programs/guarded_bar_grab.tr --world programs/worlds/obstacle.ron --format none\n  \
+        trc run programs/bar_grab.tr --format csv > trace.csv"
+    )]
+    Run(RunArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -140,9 +150,42 @@ pub struct EvalCmdArgs {
     pub entry: Option<String>,
 }
 
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum TraceFormat {
+    /// Aligned columns, one line a tick, then a summary line.
+    Table,
+    /// One JSON object per tick, then a summary object.
+    Jsonl,
+    /// A header row and one row per tick (the summary goes to stderr).
+    Csv,
+    /// Only the summary line.
+    None,
+}
+
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The program: a `.tr` source or a compiled netlist.
+    pub program: PathBuf,
+    /// The Botworld file (RON); default: the embedded world.
+    #[arg(long, value_name = "WORLD.ron")]
+    pub world: Option<PathBuf>,
+    #[command(flatten)]
+    pub eval: EvalArgs,
+    /// Stop after N ticks without the goal (0: no tick at all).
+    #[arg(long, value_name = "N", default_value_t = 5000)]
+    pub ticks: u64,
+    /// The trace format.
+    #[arg(long, value_enum, default_value_t = TraceFormat::Table)]
+    pub format: TraceFormat,
+    /// The entry sequence (default: the one marked `main`, else the only one).
+    #[arg(long, value_name = "NAME")]
+    pub entry: Option<String>,
+}
+
 pub fn dispatch(cli: Cli) -> CmdResult {
     match cli.command {
         Command::Compile(args) => crate::cmd_compile::run(&args),
         Command::Eval(args) => crate::cmd_eval::run(&args),
+        Command::Run(args) => crate::cmd_run::run(&args),
     }
 }

@@ -8,6 +8,7 @@
 mod cli;
 mod cmd_compile;
 mod cmd_eval;
+mod cmd_run;
 mod program;
 mod report;
 
