@@ -3,4 +3,5 @@
 //! One test binary with modules, as ripgrep does: each module drives the real
 //! binary through `CARGO_BIN_EXE_trc` or the libraries directly.
 
+mod run;
 mod util;

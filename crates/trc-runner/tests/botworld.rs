@@ -1,0 +1,270 @@
+//! The runner against Botworld: the seed's figure 3a, physics invariants,
+//! success rates from random starts, and fuzzy smoothness.
+
+use glam::DVec2;
+use trc_botworld::World;
+use trc_netlist::{EvalOptions, Mode, Netlist};
+use trc_runner::{Botworld, End, Runner, StateValue, trace};
+
+fn program(name: &str) -> Netlist {
+    let path = format!("{}/../../programs/{name}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(path).unwrap();
+    trc_netlist::compile(&text, None).unwrap()
+}
+
+fn options(mode: Mode) -> EvalOptions {
+    EvalOptions {
+        mode,
+        ..EvalOptions::default()
+    }
+}
+
+/// The default world without its obstacle.
+fn open_world() -> World {
+    let text = trc_botworld::DEFAULT_WORLD_RON.replace(
+        "obstacles: [(center: (7.0, 7.0), radius: 1.0)],",
+        "obstacles: [],",
+    );
+    let world = World::from_ron(&text).unwrap();
+    assert!(world.obstacles().is_empty());
+    world
+}
+
+/// SplitMix64: a small seeded generator, so that every run is the same.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// `n` seeded start poses at which the bot fits in the open world.
+fn random_starts(n: usize) -> Vec<World> {
+    let mut rng = Rng(42);
+    let mut out = Vec::new();
+    while out.len() < n {
+        let mut world = open_world();
+        let p = DVec2::new(1.0 + 18.0 * rng.next(), 1.0 + 18.0 * rng.next());
+        let h = std::f64::consts::PI * (2.0 * rng.next() - 1.0);
+        if (p - DVec2::new(12.0, 11.0)).length() > 2.0 && world.set_bot_pose(p, h).is_ok() {
+            out.push(world);
+        }
+    }
+    out
+}
+
+/// One run's facts, gathered tick by tick.
+struct Outcome {
+    end: End,
+    ticks: u64,
+    max_dmove: f64,
+    max_drotate: f64,
+}
+
+/// Runs `netlist` from `world`, checking the physics invariants every tick.
+fn run_checked(netlist: &Netlist, world: World, mode: Mode, limit: u64) -> Outcome {
+    let max_speed = world.bot_state().max_speed;
+    let max_turn = world.bot_state().max_turn_rate;
+    let dt = world.dt();
+    let mut runner = Runner::new(netlist, Botworld(world), options(mode)).unwrap();
+    let mut last: Option<(f64, f64)> = None;
+    let (mut max_dmove, mut max_drotate) = (0.0f64, 0.0f64);
+    while runner.ticks() < limit {
+        let before = runner.world().0.bot_state().clone();
+        let tick = runner.step();
+        let active: Vec<_> = runner
+            .evaluator()
+            .active()
+            .filter(|(b, _)| b.id.starts_with("grab_bar.") && !b.id.contains('/'))
+            .collect();
+        if mode == Mode::Crisp {
+            assert_eq!(active.len(), 1, "tick {}: {:?}", tick.tick, active.len());
+            assert_eq!(active[0].1, 1.0);
+        }
+        let (mv, rot) = (runner.commands()[0], runner.commands()[1]);
+        if let Some((m0, r0)) = last {
+            max_dmove = max_dmove.max((mv - m0).abs());
+            max_drotate = max_drotate.max((rot - r0).abs());
+        }
+        last = Some((mv, rot));
+        if tick.goal {
+            return Outcome {
+                end: End::Goal,
+                ticks: tick.tick,
+                max_dmove,
+                max_drotate,
+            };
+        }
+        let after = runner.world().0.bot_state();
+        let moved = (after.position - before.position).length();
+        assert!(moved <= max_speed * dt + 1e-12, "moved {moved}");
+        let mut turn = before.heading - after.heading;
+        if turn > std::f64::consts::PI {
+            turn -= 2.0 * std::f64::consts::PI;
+        } else if turn < -std::f64::consts::PI {
+            turn += 2.0 * std::f64::consts::PI;
+        }
+        assert!(turn.abs() <= max_turn * dt + 1e-12, "turned {turn}");
+        // Positive rotate turns clockwise: the heading goes down.
+        if rot > 0.0 {
+            assert!(turn > 0.0, "rotate {rot} turned {turn}");
+        }
+        let w = &runner.world().0;
+        for o in w.obstacles() {
+            assert!((after.position - o.center).length() >= o.radius + after.radius - 1e-9);
+        }
+        let size = w.size();
+        let r = after.radius - 1e-9;
+        assert!(after.position.x >= r && after.position.y >= r);
+        assert!(after.position.x <= size.x - r && after.position.y <= size.y - r);
+    }
+    Outcome {
+        end: End::Ticks,
+        ticks: runner.ticks(),
+        max_dmove,
+        max_drotate,
+    }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    }
+}
+
+/// The seed's figure 3a: from a start facing away from the zone, the crisp
+/// run passes through the rules bottom-up, each once.
+#[test]
+fn figure_3a_rules_fire_bottom_up() {
+    let netlist = program("bar_grab.tr");
+    // The default start: the zone lies about 0.4 rad counter-clockwise of
+    // the heading, and `rotate` turns clockwise only, so the bot must turn
+    // almost a full circle before it faces the zone.
+    let world = World::default_world();
+    let mut runner = Runner::new(&netlist, Botworld(world), options(Mode::Crisp)).unwrap();
+    let mut seq: Vec<String> = Vec::new();
+    loop {
+        let tick = runner.step();
+        let active: Vec<_> = runner.evaluator().active().collect();
+        assert_eq!(active.len(), 1);
+        let id = active[0].0.id.clone();
+        if seq.last() != Some(&id) {
+            seq.push(id);
+        }
+        if tick.goal {
+            break;
+        }
+        assert!(runner.ticks() < 5000);
+    }
+    let expected: Vec<String> = (1..=6).rev().map(|n| format!("grab_bar.{n}")).collect();
+    assert_eq!(seq, expected, "{seq:?}");
+}
+
+#[test]
+fn physics_invariants_and_crisp_single_rule_over_random_starts() {
+    let netlist = program("bar_grab.tr");
+    for world in random_starts(40) {
+        run_checked(&netlist, world.clone(), Mode::Crisp, 1500);
+        run_checked(&netlist, world, Mode::Fuzzy, 1500);
+    }
+    // With an obstacle in the way the bot gets blocked, never overlaps.
+    let guarded = program("guarded_bar_grab.tr");
+    run_checked(&guarded, World::default_world(), Mode::Crisp, 2000);
+    run_checked(&netlist, World::default_world(), Mode::Fuzzy, 2000);
+}
+
+/// Success rates and smoothness from 200 seeded random starts; the measured
+/// figures are printed (run with `--nocapture`) and quoted in
+/// `docs/botworld.md`.
+#[test]
+fn success_and_smoothness_from_random_starts() {
+    let netlist = program("bar_grab.tr");
+    let starts = random_starts(200);
+    let mut report = String::new();
+    let mut smooth = Vec::new();
+    for mode in [Mode::Crisp, Mode::Fuzzy] {
+        let outcomes: Vec<Outcome> = starts
+            .iter()
+            .map(|w| run_checked(&netlist, w.clone(), mode, 5000))
+            .collect();
+        let ok: Vec<&Outcome> = outcomes.iter().filter(|o| o.end == End::Goal).collect();
+        let rate = ok.len() as f64 / outcomes.len() as f64;
+        let ticks = median(ok.iter().map(|o| o.ticks as f64).collect());
+        let dmove = median(outcomes.iter().map(|o| o.max_dmove).collect());
+        let drot = median(outcomes.iter().map(|o| o.max_drotate).collect());
+        report.push_str(&format!(
+            "{mode:?}: {}/{} reach the goal, median {ticks} ticks; \
+             median largest per-tick change: move {dmove:.3}, rotate {drot:.3}\n",
+            ok.len(),
+            outcomes.len()
+        ));
+        match mode {
+            Mode::Crisp => assert_eq!(rate, 1.0, "{report}"),
+            Mode::Fuzzy => assert!(rate >= 0.95, "{report}"),
+        }
+        smooth.push((dmove, drot));
+    }
+    eprintln!("{report}");
+    let (crisp, fuzzy) = (smooth[0], smooth[1]);
+    assert!(fuzzy.0 <= crisp.0 / 2.0, "{report}");
+    assert!(fuzzy.1 <= crisp.1 / 2.0, "{report}");
+}
+
+#[test]
+fn unknown_percept_and_action_name_the_nearest() {
+    let n = trc_netlist::compile("seq s { facing_barr -> move; true -> rotate; }", None).unwrap();
+    let err = Runner::new(&n, Botworld(World::default_world()), EvalOptions::default())
+        .err()
+        .unwrap();
+    assert!(
+        err.0.contains("`facing_barr`") && err.0.contains("`facing_bar`"),
+        "{err}"
+    );
+    let n = trc_netlist::compile("seq s { true -> mvoe; }", None).unwrap();
+    let err = Runner::new(&n, Botworld(World::default_world()), EvalOptions::default())
+        .err()
+        .unwrap();
+    assert!(
+        err.0.contains("`mvoe`") && err.0.contains("`move`"),
+        "{err}"
+    );
+    let n = trc_netlist::compile("seq s { bar_distance -> move; }", None).unwrap();
+    let err = Runner::new(&n, Botworld(World::default_world()), EvalOptions::default())
+        .err()
+        .unwrap();
+    assert!(err.0.contains("numeric percept"), "{err}");
+}
+
+#[test]
+fn release_is_shown_only_when_used() {
+    let n = program("bar_grab.tr");
+    let r = Runner::new(&n, Botworld(World::default_world()), EvalOptions::default()).unwrap();
+    assert_eq!(r.shown_channels(), &[0, 1, 2]);
+    let n = trc_netlist::compile("seq s { is_grabbing -> release; true -> grab; }", None).unwrap();
+    let r = Runner::new(&n, Botworld(World::default_world()), EvalOptions::default()).unwrap();
+    assert_eq!(r.shown_channels(), &[0, 1, 2, 3]);
+}
+
+/// A long run with the summary-only sink keeps nothing per tick.
+#[test]
+fn none_format_streams_only_the_summary() {
+    let n = trc_netlist::compile("seq s { false -> nil; true -> rotate; }", None).unwrap();
+    let mut r = Runner::new(&n, Botworld(World::default_world()), EvalOptions::default()).unwrap();
+    let mut sink = trace::Writer::new(trace::Format::None, Vec::new());
+    let s = trc_runner::run(&mut r, 100_000, &mut sink).unwrap();
+    assert_eq!(s.end, End::Ticks);
+    assert_eq!(s.ticks, 100_000);
+    assert_eq!(s.time, 10_000.0);
+    let out = String::from_utf8(sink.into_inner()).unwrap();
+    assert_eq!(out, "no goal after 100000 ticks (10000 s)\n");
+    assert!(matches!(r.state()[3], StateValue::Null));
+}

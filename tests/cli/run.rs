@@ -1,0 +1,243 @@
+//! `trc run`: whole-trace snapshots, formats, exit codes and errors.
+
+use crate::util::{temp_dir, trc};
+
+/// The rules active tick by tick in a jsonl trace, repeats collapsed, with
+/// the number of blocked ticks and the summary line.
+fn digest(jsonl: &str) -> String {
+    let mut seq: Vec<String> = Vec::new();
+    let mut blocked = 0;
+    for line in jsonl.lines() {
+        if line.contains("\"blocked\":true") {
+            blocked += 1;
+        }
+        let key = match line.find("\"active\":{") {
+            Some(start) => {
+                let rest = &line[start + 10..];
+                let active = &rest[..rest.find('}').unwrap()];
+                let ids: Vec<&str> = active
+                    .split(',')
+                    .filter_map(|kv| kv.split('"').nth(1))
+                    .collect();
+                ids.join(" + ")
+            }
+            None => line.to_string(),
+        };
+        if seq.last() != Some(&key) {
+            seq.push(key);
+        }
+    }
+    format!("blocked ticks: {blocked}\n{}\n", seq.join("\n"))
+}
+
+const WORLDS: [&str; 6] = [
+    "",
+    "programs/worlds/bar_east.ron",
+    "programs/worlds/bar_north.ron",
+    "programs/worlds/bar_diagonal.ron",
+    "programs/worlds/bar_behind.ron",
+    "programs/worlds/obstacle.ron",
+];
+
+fn run_args<'a>(program: &'a str, world: &'a str, mode: &'a str) -> Vec<&'a str> {
+    let mut args = vec!["run", program, "--mode", mode, "--format", "jsonl"];
+    if !world.is_empty() {
+        args.extend(["--world", world]);
+    }
+    args
+}
+
+/// Every program/world pair in both modes: the collapsed rule sequence,
+/// blocked count and summary (whole traces of these would be megabytes).
+#[test]
+fn rule_sequences_of_every_program_and_world() {
+    for program in ["programs/bar_grab.tr", "programs/guarded_bar_grab.tr"] {
+        for world in WORLDS {
+            for mode in ["crisp", "fuzzy"] {
+                let out = trc(&run_args(program, world, mode), "");
+                assert!(out.code == 0 || out.code == 3, "{}", out.stderr);
+                let name = format!(
+                    "seq_{}_{}_{mode}",
+                    program
+                        .trim_start_matches("programs/")
+                        .trim_end_matches(".tr"),
+                    if world.is_empty() {
+                        "default"
+                    } else {
+                        world
+                            .trim_start_matches("programs/worlds/")
+                            .trim_end_matches(".ron")
+                    }
+                );
+                insta::assert_snapshot!(name, digest(&out.stdout));
+            }
+        }
+    }
+}
+
+/// Whole traces of the short runs, tick by tick.
+#[test]
+fn whole_jsonl_traces() {
+    for (name, args) in [
+        (
+            "trace_bar_grab_default_crisp",
+            run_args("programs/bar_grab.tr", "", "crisp"),
+        ),
+        (
+            "trace_bar_grab_default_fuzzy",
+            run_args("programs/bar_grab.tr", "", "fuzzy"),
+        ),
+        (
+            "trace_guarded_obstacle_crisp",
+            run_args(
+                "programs/guarded_bar_grab.tr",
+                "programs/worlds/obstacle.ron",
+                "crisp",
+            ),
+        ),
+    ] {
+        let out = trc(&args, "");
+        assert_eq!(out.code, 0, "{}", out.stderr);
+        insta::assert_snapshot!(name, out.stdout);
+    }
+}
+
+#[test]
+fn plain_bar_grab_is_blocked_by_the_obstacle_and_guarded_is_not() {
+    let world = "programs/worlds/obstacle.ron";
+    let plain = trc(&run_args("programs/bar_grab.tr", world, "crisp"), "");
+    assert_eq!(plain.code, 3);
+    assert!(plain.stdout.contains("\"blocked\":true"));
+    assert!(
+        plain
+            .stdout
+            .ends_with("{\"end\":\"ticks\",\"ticks\":5000,\"time\":500.0}\n")
+    );
+    let guarded = trc(
+        &run_args("programs/guarded_bar_grab.tr", world, "crisp"),
+        "",
+    );
+    assert_eq!(guarded.code, 0);
+    assert!(!guarded.stdout.contains("\"blocked\""));
+    assert!(guarded.stdout.contains("grab_bar.5/guarded_move.2"));
+}
+
+#[test]
+fn jsonl_is_byte_identical_across_runs() {
+    let args = run_args("programs/bar_grab.tr", "", "fuzzy");
+    assert_eq!(trc(&args, "").stdout, trc(&args, "").stdout);
+}
+
+#[test]
+fn first_record_and_summary_match_the_contract() {
+    let out = trc(&["run", "programs/bar_grab.tr", "--format", "jsonl"], "");
+    assert_eq!(out.code, 0);
+    let first = out.stdout.lines().next().unwrap();
+    assert_eq!(
+        first,
+        r#"{"tick":0,"time":0.0,"bot":{"x":2.0,"y":3.0,"heading":0.0,"holding":null},"active":{"grab_bar.6":1.0},"commands":{"move":0.0,"rotate":1.0,"grab":0.0}}"#
+    );
+    assert_eq!(
+        out.stdout.lines().last().unwrap(),
+        r#"{"end":"goal","ticks":361,"time":36.1}"#
+    );
+    // One record per tick 0..=361.
+    assert_eq!(out.stdout.lines().count(), 363);
+}
+
+#[test]
+fn csv_table_and_none_formats() {
+    let csv = trc(
+        &[
+            "run",
+            "programs/bar_grab.tr",
+            "--format",
+            "csv",
+            "--ticks",
+            "3",
+        ],
+        "",
+    );
+    assert_eq!(csv.code, 3);
+    insta::assert_snapshot!("csv_3_ticks", csv.stdout);
+    assert_eq!(csv.stderr, "no goal after 3 ticks (0.3 s)\n");
+    let table = trc(&["run", "programs/bar_grab.tr", "--ticks", "3"], "");
+    assert_eq!(table.code, 3);
+    insta::assert_snapshot!("table_3_ticks", table.stdout);
+    let none = trc(&["run", "programs/bar_grab.tr", "--format", "none"], "");
+    assert_eq!(none.code, 0);
+    assert_eq!(none.stdout, "goal after 361 ticks (36.1 s)\n");
+}
+
+#[test]
+fn zero_ticks_runs_no_tick() {
+    let out = trc(
+        &[
+            "run",
+            "programs/bar_grab.tr",
+            "--ticks",
+            "0",
+            "--format",
+            "jsonl",
+        ],
+        "",
+    );
+    assert_eq!(out.code, 3);
+    assert_eq!(out.stdout, "{\"end\":\"ticks\",\"ticks\":0,\"time\":0.0}\n");
+}
+
+#[test]
+fn unknown_percept_names_the_nearest() {
+    let dir = temp_dir("run-percept");
+    let path = dir.join("p.tr");
+    std::fs::write(&path, "seq s { is_grabing -> nil; true -> rotate; }\n").unwrap();
+    let out = trc(&["run", path.to_str().unwrap()], "");
+    assert_eq!(out.code, 1);
+    assert!(out.stderr.contains("`is_grabing`"), "{}", out.stderr);
+    assert!(
+        out.stderr.contains("did you mean `is_grabbing`"),
+        "{}",
+        out.stderr
+    );
+}
+
+#[test]
+fn bad_world_file_is_located() {
+    let dir = temp_dir("run-world");
+    let path = dir.join("w.ron");
+    std::fs::write(
+        &path,
+        "(\n    bot: (position: (2.0, 3.0)),\n    bars: [,\n)\n",
+    )
+    .unwrap();
+    let out = trc(
+        &[
+            "run",
+            "programs/bar_grab.tr",
+            "--world",
+            path.to_str().unwrap(),
+        ],
+        "",
+    );
+    assert_eq!(out.code, 1);
+    let loc = format!("{}:", path.display());
+    assert!(out.stderr.contains(&loc), "{}", out.stderr);
+    let after = &out.stderr[out.stderr.find(&loc).unwrap() + loc.len()..];
+    let mut parts = after.split(':');
+    assert!(
+        parts.next().unwrap().parse::<usize>().is_ok(),
+        "{}",
+        out.stderr
+    );
+    assert!(
+        parts
+            .next()
+            .unwrap()
+            .trim()
+            .split_whitespace()
+            .next()
+            .unwrap()
+            .parse::<usize>()
+            .is_ok()
+    );
+}
