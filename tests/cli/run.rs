@@ -233,7 +233,6 @@ fn bad_world_file_is_located() {
         parts
             .next()
             .unwrap()
-            .trim()
             .split_whitespace()
             .next()
             .unwrap()
