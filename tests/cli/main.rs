@@ -7,4 +7,5 @@ mod bad;
 mod compile_eval;
 mod dot;
 mod netlists;
+mod run;
 mod util;

@@ -9,6 +9,7 @@ mod cli;
 mod cmd_compile;
 mod cmd_dot;
 mod cmd_eval;
+mod cmd_run;
 mod cmd_stats;
 mod program;
 mod report;
