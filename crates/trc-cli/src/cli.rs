@@ -62,6 +62,16 @@ pub enum Command {
         trc run programs/bar_grab.tr --format csv > trace.csv"
     )]
     Run(RunArgs),
+    /// Static checks: completeness, dead rules, unused items, and a world's percepts and actions.
+    #[command(
+        after_help = "Exit status: 0 when clean or with warnings only (1 with \
+        --deny-warnings), 1 on errors.\n\n\
+        Examples:\n  \
+        trc check programs/bar_grab.tr\n  \
+        trc check programs/fetch.tr --world programs/botworld.ron --deny-warnings\n\n\
+        Every diagnostic is explained in docs/checks.md."
+    )]
+    Check(CheckArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -83,6 +93,9 @@ pub struct CompileArgs {
     /// The entry sequence (default: the one marked `main`, else the only one).
     #[arg(long, value_name = "NAME")]
     pub entry: Option<String>,
+    /// Do not print `trc check`'s warnings.
+    #[arg(short, long)]
+    pub quiet: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -227,6 +240,27 @@ pub struct RunArgs {
     /// The entry sequence (default: the one marked `main`, else the only one).
     #[arg(long, value_name = "NAME")]
     pub entry: Option<String>,
+    /// Do not print `trc check`'s warnings.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// The program: a `.tr` source (a netlist gets the logic checks only).
+    pub program: PathBuf,
+    /// Also check the program against this Botworld file.
+    #[arg(long, value_name = "WORLD.ron")]
+    pub world: Option<PathBuf>,
+    /// Exit 1 when there are warnings, not only on errors.
+    #[arg(long)]
+    pub deny_warnings: bool,
+    /// The crisp threshold the logic checks assume, in (0, 1].
+    #[arg(long, value_name = "X", default_value_t = 1.0)]
+    pub cut: f64,
+    /// The entry sequence (default: the one marked `main`, else the only one).
+    #[arg(long, value_name = "NAME")]
+    pub entry: Option<String>,
 }
 
 pub fn dispatch(cli: Cli) -> CmdResult {
@@ -236,5 +270,6 @@ pub fn dispatch(cli: Cli) -> CmdResult {
         Command::Dot(args) => crate::cmd_dot::run(&args),
         Command::Stats(args) => crate::cmd_stats::run(&args),
         Command::Run(args) => crate::cmd_run::run(&args),
+        Command::Check(args) => crate::cmd_check::run(&args),
     }
 }

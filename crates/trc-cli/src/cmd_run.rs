@@ -9,7 +9,7 @@ use trc_runner::trace::{self, Format};
 use trc_runner::{End, Runner};
 
 use crate::cli::{RunArgs, TraceFormat};
-use crate::program::{ignore_broken_pipe, load, read_text};
+use crate::program::{ignore_broken_pipe, load_and_warn, read_text};
 use crate::{CmdResult, Failure};
 
 /// Exit code of a run that ended without reaching the goal.
@@ -17,7 +17,12 @@ const NO_GOAL: u8 = 3;
 
 pub fn run(args: &RunArgs) -> CmdResult {
     let options = args.eval.options()?;
-    let netlist = load(&args.program, args.entry.as_deref())?;
+    let netlist = load_and_warn(
+        &args.program,
+        args.entry.as_deref(),
+        options.cut,
+        args.quiet,
+    )?;
     let world = match &args.world {
         None => Botworld::default_world(),
         Some(path) => {

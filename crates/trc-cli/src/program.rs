@@ -27,7 +27,7 @@ pub fn read_text(path: &Path) -> Result<String, Failure> {
 /// Whether `text` at `path` is a netlist rather than `.tr` source: by
 /// extension, else by its first character (`(` for RON, `{` for JSON; no
 /// `.tr` file can start with either).
-fn is_netlist(path: &Path, text: &str) -> bool {
+pub fn is_netlist(path: &Path, text: &str) -> bool {
     match path.extension().and_then(|e| e.to_str()) {
         Some("ron" | "json") => true,
         Some("tr") => false,
@@ -60,6 +60,32 @@ pub fn load(path: &Path, entry: Option<&str>) -> Result<Netlist, Failure> {
         return Ok(netlist);
     }
     trc_netlist::compile(&text, entry).map_err(|diags| Failure::located(name, &text, diags))
+}
+
+/// Like [`load`], and for a `.tr` source also prints `trc check`'s warnings
+/// (crisp threshold `cut`) to stderr unless `quiet`.
+pub fn load_and_warn(
+    path: &Path,
+    entry: Option<&str>,
+    cut: f64,
+    quiet: bool,
+) -> Result<Netlist, Failure> {
+    if quiet {
+        return load(path, entry);
+    }
+    let text = read_text(path)?;
+    if is_netlist(path, &text) {
+        return load(path, entry);
+    }
+    let name = path.display().to_string();
+    let file = trc_syntax::parse(&text).map_err(|d| Failure::located(&name, &text, vec![d]))?;
+    let program = trc_netlist::resolve::resolve(&file, entry)
+        .map_err(|d| Failure::located(&name, &text, d))?;
+    let netlist = trc_netlist::lower::lower(&program, &text)
+        .map_err(|d| Failure::located(&name, &text, d))?;
+    let warnings = crate::cmd_check::warnings(&program, &netlist, cut);
+    crate::report::emit(&crate::report::Source::at_line(name, &text, 1), &warnings);
+    Ok(netlist)
 }
 
 /// Writes `content` to `path` whole or not at all (a temporary file renamed

@@ -1,0 +1,150 @@
+//! Lints over the syntax tree: where goals sit, and what is never used.
+
+use std::collections::HashSet;
+
+use trc_diagnostics::Diagnostic;
+use trc_netlist::resolve::Program;
+use trc_syntax::ast::*;
+
+/// T0003 goal not first, T0004 `nil` below the first rule, T0005 sequence
+/// never called, T0006 predicate never used, T0007 parameter never used.
+pub fn lints(program: &Program<'_>) -> Vec<Diagnostic> {
+    let mut out = Vec::new();
+    let mut used: HashSet<&str> = HashSet::new();
+    for item in &program.file.items {
+        let (params, names) = match item {
+            Item::Pred(p) => {
+                let mut names = Vec::new();
+                cond_names(&p.body, &mut names);
+                (&p.params, names)
+            }
+            Item::Seq(s) => {
+                goals(s, &mut out);
+                let mut names = Vec::new();
+                for rule in &s.rules {
+                    cond_names(&rule.cond, &mut names);
+                    if let Actions::List(actions) = &rule.actions {
+                        for a in actions {
+                            names.push(a.name.name.as_str());
+                            names.extend(a.args.iter().filter_map(arg_name));
+                        }
+                    }
+                }
+                (&s.params, names)
+            }
+        };
+        let own: HashSet<&str> = names.iter().copied().collect();
+        for p in params {
+            if !own.contains(p.name.as_str()) {
+                out.push(
+                    Diagnostic::warning(format!("parameter `{}` is never used", p.name))
+                        .with_code("T0007")
+                        .with_primary(p.span.clone(), "unused parameter")
+                        .with_help("remove it, or use it in a condition or an action's argument"),
+                );
+            }
+        }
+        // A definition's own name inside its body is not a use (and would be
+        // recursion, which resolution rejects anyway).
+        used.extend(names.into_iter().filter(|n| *n != item.name().name));
+    }
+    for item in &program.file.items {
+        let name = item.name();
+        if used.contains(name.name.as_str()) {
+            continue;
+        }
+        match item {
+            Item::Seq(s) if !std::ptr::eq(s, program.entry) => out.push(
+                Diagnostic::warning(format!(
+                    "sequence `{}` is never called and is not the entry",
+                    name.name
+                ))
+                .with_code("T0005")
+                .with_primary(name.span.clone(), "never called")
+                .with_help("call it from a rule's action, or remove it"),
+            ),
+            Item::Pred(_) => out.push(
+                Diagnostic::warning(format!("predicate `{}` is never used", name.name))
+                    .with_code("T0006")
+                    .with_primary(name.span.clone(), "never used")
+                    .with_help("use it in a condition, or remove it"),
+            ),
+            Item::Seq(_) => {}
+        }
+    }
+    out
+}
+
+fn goals(seq: &SeqDef, out: &mut Vec<Diagnostic>) {
+    let first_is_goal = matches!(seq.rules[0].actions, Actions::Nil(_));
+    for rule in &seq.rules[1..] {
+        let Actions::Nil(span) = &rule.actions else {
+            continue;
+        };
+        let d = if first_is_goal {
+            Diagnostic::warning(format!(
+                "`nil` below the first rule of `{}`: the agent would stop short of the goal",
+                seq.name.name
+            ))
+            .with_code("T0004")
+            .with_primary(span.clone(), "does nothing while the goal is not reached")
+            .with_secondary(seq.rules[0].span.clone(), "the goal")
+            .with_help("give the rule an action that achieves a higher rule's condition")
+        } else {
+            Diagnostic::warning(format!(
+                "the goal of `{}` is not its first rule",
+                seq.name.name
+            ))
+            .with_code("T0003")
+            .with_primary(rule.span.clone(), "a `nil` rule below other rules")
+            .with_secondary(seq.rules[0].span.clone(), "the first rule acts")
+            .with_help(
+                "put the goal condition first (Nilsson's K1, with `nil`): rules above it \
+                 keep acting after the goal holds",
+            )
+        };
+        out.push(d);
+    }
+}
+
+fn arg_name(arg: &Arg) -> Option<&str> {
+    match arg {
+        Arg::Name(id) => Some(id.name.as_str()),
+        Arg::Number(..) => None,
+    }
+}
+
+/// Every name a condition mentions (predicates, percepts, parameters).
+fn cond_names<'a>(cond: &'a Cond, out: &mut Vec<&'a str>) {
+    // An explicit stack: conditions may be long chains.
+    let mut stack = vec![cond];
+    while let Some(c) = stack.pop() {
+        match &c.kind {
+            CondKind::Or(cs) | CondKind::And(cs) => stack.extend(cs),
+            CondKind::Prefix { operand, .. } => stack.push(operand),
+            CondKind::Paren(inner) => stack.push(inner),
+            CondKind::True | CondKind::False | CondKind::Constant(_) => {}
+            CondKind::Membership { value, params, .. } => {
+                value_names(value, out);
+                out.extend(params.iter().filter_map(arg_name));
+            }
+            CondKind::Compare {
+                value, threshold, ..
+            } => {
+                value_names(value, out);
+                out.extend(arg_name(threshold));
+            }
+            CondKind::Call(call) => {
+                out.push(call.name.name.as_str());
+                out.extend(call.args.iter().filter_map(arg_name));
+            }
+        }
+    }
+}
+
+fn value_names<'a>(value: &'a Value, out: &mut Vec<&'a str>) {
+    if let Value::Call(call) = value {
+        out.push(call.name.name.as_str());
+        out.extend(call.args.iter().filter_map(arg_name));
+    }
+}

@@ -1,0 +1,95 @@
+//! `trc check`: diagnostics and lints before a program runs (docs/checks.md).
+
+use std::process::ExitCode;
+
+use trc_diagnostics::{Diagnostic, Severity};
+use trc_netlist::Netlist;
+
+use crate::cli::CheckArgs;
+use crate::program::{is_netlist, read_text};
+use crate::report::{Source, emit};
+use crate::{CmdResult, Failure};
+
+/// Every warning `trc check` gives a `.tr` program, without a world: the
+/// lints and the logic checks under crisp threshold `cut`, in source order.
+pub fn warnings(
+    program: &trc_netlist::resolve::Program<'_>,
+    netlist: &Netlist,
+    cut: f64,
+) -> Vec<Diagnostic> {
+    let mut found = trc_check::lints::lints(program);
+    found.extend(trc_check::analyse(netlist, cut));
+    sort(&mut found);
+    found
+}
+
+fn sort(found: &mut [Diagnostic]) {
+    found.sort_by_key(|d| (d.primary_span().map_or(0, |s| s.start), d.code));
+}
+
+pub fn run(args: &CheckArgs) -> CmdResult {
+    if !(args.cut > 0.0 && args.cut <= 1.0) {
+        return Err(Failure::message(format!(
+            "error: --cut {} is outside (0, 1]",
+            args.cut
+        )));
+    }
+    let name = args.program.display().to_string();
+    let text = read_text(&args.program)?;
+    let (netlist, mut found, source) = if is_netlist(&args.program, &text) {
+        let netlist = crate::program::load(&args.program, args.entry.as_deref())?;
+        // A netlist has no source to point into: the logic checks only,
+        // reported without code frames.
+        let mut found = trc_check::analyse(&netlist, args.cut);
+        for d in &mut found {
+            d.labels.clear();
+        }
+        (netlist, found, None)
+    } else {
+        let file = trc_syntax::parse(&text).map_err(|d| Failure::located(&name, &text, vec![d]))?;
+        let program = trc_netlist::resolve::resolve(&file, args.entry.as_deref())
+            .map_err(|d| Failure::located(&name, &text, d))?;
+        let netlist = trc_netlist::lower::lower(&program, &text)
+            .map_err(|d| Failure::located(&name, &text, d))?;
+        let found = warnings(&program, &netlist, args.cut);
+        let uses = trc_check::world::Uses::of(&file);
+        (netlist, found, Some(uses))
+    };
+    let mut world_found = Vec::new();
+    if let Some(path) = &args.world {
+        let world_text = read_text(path)?;
+        let world = trc_botworld::World::from_ron(&world_text)
+            .map_err(|d| Failure::located(path.display().to_string(), &world_text, vec![d]))?;
+        let uses = source.unwrap_or_default();
+        found.extend(trc_check::world::check(
+            &netlist,
+            &trc_runner::Botworld(world.clone()),
+            &uses,
+        ));
+        sort(&mut found);
+        world_found = world.lints(&world_text);
+        emit(
+            &Source::at_line(path.display().to_string(), &world_text, 1),
+            &world_found,
+        );
+    }
+    emit(&Source::at_line(name.as_str(), &text, 1), &found);
+    let all = || found.iter().chain(&world_found);
+    let errors = all().filter(|d| d.severity == Severity::Error).count();
+    let warnings = all().filter(|d| d.severity == Severity::Warning).count();
+    let plural = |n: usize, what: &str| format!("{n} {what}{}", if n == 1 { "" } else { "s" });
+    if errors + warnings == 0 {
+        eprintln!("{name}: no problems found");
+    } else {
+        eprintln!(
+            "{name}: {}, {}",
+            plural(errors, "error"),
+            plural(warnings, "warning")
+        );
+    }
+    Ok(if errors > 0 || (args.deny_warnings && warnings > 0) {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
