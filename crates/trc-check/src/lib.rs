@@ -30,21 +30,39 @@ pub fn analyse(netlist: &Netlist, cut: f64) -> Vec<Diagnostic> {
     let mut circuit = Circuit::new(netlist, cut);
     let mut out = Vec::new();
     let mut seen: HashSet<(&'static str, usize, usize)> = HashSet::new();
-    for (index, instance) in netlist.instances.iter().enumerate() {
-        let mut quelch = circuit.top();
+    let mut explained = 0;
+    // Explaining a dead rule asks "K_i and none of the higher conditions"
+    // with assumptions, in a second solver that holds no chain clauses.
+    let mut shadow_circuit: Option<Circuit<'_>> = None;
+    // Sub-sequence instances first, the entry last: each instance's "no rule
+    // above fired" clauses are guarded by a selector literal that is retired
+    // afterwards, except the entry's, which become permanent unit clauses —
+    // propagated once, not on every query, which keeps long entry sequences
+    // linear in solver work.
+    let order = (1..netlist.instances.len()).chain(std::iter::once(0));
+    for index in order {
+        let instance = &netlist.instances[index];
+        let selector = if index == 0 {
+            circuit.top()
+        } else {
+            circuit.fresh()
+        };
         let mut conditions: Vec<NodeId> = Vec::new();
         for &b in &instance.blocks {
             let block = &netlist.blocks[b as usize];
             let k = circuit.lit(block.input);
-            if !circuit.satisfiable(&[quelch, k])
+            if !circuit.satisfiable(&[selector, k])
                 && seen.insert(("T0002", block.span.0, block.span.1))
             {
-                out.push(dead_rule(netlist, &mut circuit, index, b, &conditions));
+                let explain = explained < EXPLAIN_AT_MOST;
+                explained += 1;
+                let shadow = shadow_circuit.get_or_insert_with(|| Circuit::new(netlist, cut));
+                out.push(dead_rule(netlist, shadow, index, b, &conditions, explain));
             }
             conditions.push(block.input);
-            quelch = circuit.and_not(quelch, k);
+            circuit.add_clause(&[!selector, !k]);
         }
-        if circuit.satisfiable(&[quelch]) {
+        if circuit.satisfiable(&[selector]) {
             let first = &netlist.blocks[instance.blocks[0] as usize];
             let last = &netlist.blocks[*instance.blocks.last().expect("a rule") as usize];
             if seen.insert(("T0001", first.span.0, last.span.1)) {
@@ -53,9 +71,16 @@ pub fn analyse(netlist: &Netlist, cut: f64) -> Vec<Diagnostic> {
                 out.push(incomplete(netlist, index, &witness));
             }
         }
+        if index != 0 {
+            circuit.add_clause(&[!selector]);
+        }
     }
     out
 }
+
+/// Dead rules whose shadowing rules are named; past this many, each dead
+/// rule is still reported, without the (costlier) explanation.
+const EXPLAIN_AT_MOST: usize = 200;
 
 fn instance_note(netlist: &Netlist, index: usize) -> Option<String> {
     let inst = &netlist.instances[index];
@@ -111,15 +136,31 @@ fn incomplete(netlist: &Netlist, index: usize, witness: &[(InputId, Witness)]) -
     d
 }
 
+/// Cores up to this size are shrunk to a minimal set of shadowing rules.
+const MINIMISE_UP_TO: usize = 8;
+
 fn dead_rule(
     netlist: &Netlist,
     circuit: &mut Circuit<'_>,
     index: usize,
     block: u32,
     above: &[NodeId],
+    explain: bool,
 ) -> Diagnostic {
     let b = &netlist.blocks[block as usize];
     let inst = &netlist.instances[index];
+    if !explain {
+        return Diagnostic::warning(format!(
+            "rule `{}` never fires in crisp mode: the rules above it cover its condition",
+            b.id
+        ))
+        .with_code("T0002")
+        .with_primary(span_of(b), "dead rule")
+        .with_note(format!(
+            "only the first {EXPLAIN_AT_MOST} dead rules are explained rule by rule"
+        ))
+        .with_help("move the rule above the rules that shadow it, or narrow their conditions");
+    }
     let k = circuit.lit(b.input);
     // Which higher rules shadow it: an unsatisfiable core of "K_i and none of
     // the higher conditions", shrunk by deletion to a minimal set.
@@ -134,7 +175,14 @@ fn dead_rule(
         let core = circuit.core();
         shadow.retain(|&j| core.contains(&!circuit.lit(above[j])));
     }
-    let mut i = 0;
+    // Deletion-based minimisation costs one solve per member; beyond a small
+    // core the solver's own core is reported as it is (still a set of rules
+    // that together shadow this one, if not always the smallest).
+    let mut i = if shadow.len() <= MINIMISE_UP_TO {
+        0
+    } else {
+        shadow.len()
+    };
     while i < shadow.len() {
         let mut without = shadow.clone();
         without.remove(i);

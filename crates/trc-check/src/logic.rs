@@ -284,6 +284,15 @@ impl<'n> Circuit<'n> {
         self.and(a, !b)
     }
 
+    /// A fresh unconstrained literal (a selector for guarded clauses).
+    pub fn fresh(&mut self) -> Lit {
+        self.solver.new_lit()
+    }
+
+    pub fn add_clause(&mut self, clause: &[Lit]) {
+        self.solver.add_clause(clause);
+    }
+
     pub fn top(&self) -> Lit {
         self.top
     }

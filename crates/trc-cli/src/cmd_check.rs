@@ -23,6 +23,34 @@ pub fn warnings(
     found
 }
 
+/// `trc compile` and `trc run` run the logic checks only up to this many
+/// rules: each rule is one SAT query over the whole sequence, so the checks
+/// grow quadratically (docs/checks.md), and compiling must stay fast.
+pub const LOGIC_CHECKS_IN_COMPILE: usize = 1_000;
+
+/// The warnings `trc compile` and `trc run` print.
+pub fn compile_warnings(
+    program: &trc_netlist::resolve::Program<'_>,
+    netlist: &Netlist,
+    cut: f64,
+) -> Vec<Diagnostic> {
+    if netlist.blocks.len() <= LOGIC_CHECKS_IN_COMPILE {
+        return warnings(program, netlist, cut);
+    }
+    let mut found = trc_check::lints::lints(program);
+    sort(&mut found);
+    let mut note = Diagnostic::warning(format!(
+        "completeness and dead rules not checked: the program has {} rules, more than {}",
+        netlist.blocks.len(),
+        LOGIC_CHECKS_IN_COMPILE
+    ))
+    .with_code("T0009")
+    .with_help("run `trc check` for the full analysis (docs/checks.md says how long it takes)");
+    note.severity = Severity::Note;
+    found.push(note);
+    found
+}
+
 fn sort(found: &mut [Diagnostic]) {
     found.sort_by_key(|d| (d.primary_span().map_or(0, |s| s.start), d.code));
 }

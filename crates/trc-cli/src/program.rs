@@ -83,7 +83,7 @@ pub fn load_and_warn(
         .map_err(|d| Failure::located(&name, &text, d))?;
     let netlist = trc_netlist::lower::lower(&program, &text)
         .map_err(|d| Failure::located(&name, &text, d))?;
-    let warnings = crate::cmd_check::warnings(&program, &netlist, cut);
+    let warnings = crate::cmd_check::compile_warnings(&program, &netlist, cut);
     crate::report::emit(&crate::report::Source::at_line(name, &text, 1), &warnings);
     Ok(netlist)
 }
