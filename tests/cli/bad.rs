@@ -65,3 +65,49 @@ fn bad_frames_give_located_errors() {
         });
     });
 }
+
+#[test]
+fn bad_worlds_give_located_errors() {
+    insta::glob!("../bad/worlds", "*.ron", |path: &std::path::Path| {
+        let file = relative(path);
+        let out = trc(
+            &["run", "programs/bar_grab.tr", "--world", &file, "--format", "jsonl"],
+            "",
+        );
+        assert_eq!(out.code, 1, "exit code for {file}:\n{}", out.stderr);
+        assert!(out.stdout.is_empty(), "no trace for a bad world: {file}");
+        check_located(&file, &out.stderr);
+        let name = path.file_stem().expect("name").to_string_lossy().into_owned();
+        insta::with_settings!({ snapshot_suffix => name, prepend_module_to_snapshot => false }, {
+            insta::assert_snapshot!("bad_world", out.stderr);
+        });
+    });
+}
+
+#[test]
+fn bad_netlists_give_located_errors() {
+    insta::glob!("../bad/netlists", "*.*", |path: &std::path::Path| {
+        let file = relative(path);
+        let out = trc(&["eval", &file], "");
+        assert_eq!(out.code, 1, "exit code for {file}:\n{}", out.stderr);
+        check_located(&file, &out.stderr);
+        let name = path.file_stem().expect("name").to_string_lossy().into_owned();
+        insta::with_settings!({ snapshot_suffix => name, prepend_module_to_snapshot => false }, {
+            insta::assert_snapshot!("bad_netlist", out.stderr);
+        });
+    });
+}
+
+/// The corpus covers every kind of bad input with at least 60 cases.
+#[test]
+fn the_corpus_has_at_least_sixty_cases() {
+    let count = |dir: &str| {
+        std::fs::read_dir(root().join(dir))
+            .expect("corpus folder")
+            .filter(|e| e.as_ref().is_ok_and(|e| e.path().is_file()))
+            .count()
+    };
+    let total = count("tests/bad") + count("tests/bad/frames") + count("tests/bad/worlds")
+        + count("tests/bad/netlists");
+    assert!(total >= 60, "only {total} bad inputs");
+}
