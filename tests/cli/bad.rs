@@ -71,13 +71,24 @@ fn bad_worlds_give_located_errors() {
     insta::glob!("../bad/worlds", "*.ron", |path: &std::path::Path| {
         let file = relative(path);
         let out = trc(
-            &["run", "programs/bar_grab.tr", "--world", &file, "--format", "jsonl"],
+            &[
+                "run",
+                "programs/bar_grab.tr",
+                "--world",
+                &file,
+                "--format",
+                "jsonl",
+            ],
             "",
         );
         assert_eq!(out.code, 1, "exit code for {file}:\n{}", out.stderr);
         assert!(out.stdout.is_empty(), "no trace for a bad world: {file}");
         check_located(&file, &out.stderr);
-        let name = path.file_stem().expect("name").to_string_lossy().into_owned();
+        let name = path
+            .file_stem()
+            .expect("name")
+            .to_string_lossy()
+            .into_owned();
         insta::with_settings!({ snapshot_suffix => name, prepend_module_to_snapshot => false }, {
             insta::assert_snapshot!("bad_world", out.stderr);
         });
@@ -91,7 +102,11 @@ fn bad_netlists_give_located_errors() {
         let out = trc(&["eval", &file], "");
         assert_eq!(out.code, 1, "exit code for {file}:\n{}", out.stderr);
         check_located(&file, &out.stderr);
-        let name = path.file_stem().expect("name").to_string_lossy().into_owned();
+        let name = path
+            .file_stem()
+            .expect("name")
+            .to_string_lossy()
+            .into_owned();
         insta::with_settings!({ snapshot_suffix => name, prepend_module_to_snapshot => false }, {
             insta::assert_snapshot!("bad_netlist", out.stderr);
         });
@@ -107,7 +122,9 @@ fn the_corpus_has_at_least_sixty_cases() {
             .filter(|e| e.as_ref().is_ok_and(|e| e.path().is_file()))
             .count()
     };
-    let total = count("tests/bad") + count("tests/bad/frames") + count("tests/bad/worlds")
+    let total = count("tests/bad")
+        + count("tests/bad/frames")
+        + count("tests/bad/worlds")
         + count("tests/bad/netlists");
     assert!(total >= 60, "only {total} bad inputs");
 }

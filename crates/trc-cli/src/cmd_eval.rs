@@ -6,8 +6,7 @@ use std::io::{BufRead, Write};
 use std::process::ExitCode;
 
 use serde_json::{Map, Value};
-use trc_diagnostics::Diagnostic;
-use trc_netlist::ir::{InputKind, Netlist};
+use trc_netlist::ir::Netlist;
 use trc_netlist::{EvalOptions, Evaluator};
 
 use crate::cli::EvalCmdArgs;
@@ -50,11 +49,13 @@ pub fn eval_stream(
         if text.trim().is_empty() {
             continue;
         }
-        read_frame(netlist, text, &mut values).map_err(|d| Failure::Diagnostics {
-            name: STDIN.to_string(),
-            text: text.to_string(),
-            first_line: line_no,
-            diagnostics: vec![*d],
+        trc_netlist::frame::read_frame(netlist, text, &mut values).map_err(|d| {
+            Failure::Diagnostics {
+                name: STDIN.to_string(),
+                text: text.to_string(),
+                first_line: line_no,
+                diagnostics: vec![*d],
+            }
         })?;
         evaluator.eval(&values);
         let record = result_line(netlist, &evaluator);
@@ -88,88 +89,4 @@ fn result_line(netlist: &Netlist, evaluator: &Evaluator<'_>) -> String {
 /// A finite f64 as JSON; `-0.0` is written as `0.0`.
 pub fn json_number(v: f64) -> Value {
     serde_json::Number::from_f64(v + 0.0).map_or(Value::Null, Value::Number)
-}
-
-/// Fills `values` (one per netlist input) from one frame line.
-fn read_frame(netlist: &Netlist, text: &str, values: &mut [f64]) -> Result<(), Box<Diagnostic>> {
-    let frame: Map<String, Value> = match serde_json::from_str::<Value>(text) {
-        Ok(Value::Object(map)) => map,
-        Ok(_) => {
-            return Err(Box::new(
-                Diagnostic::error("a frame must be a JSON object")
-                    .with_code("E0301")
-                    .with_primary(0..text.len(), "not an object")
-                    .with_help(
-                        r#"write one object per line: {"facing_bar": 0.25, "bar_distance": 3.1}"#,
-                    ),
-            ));
-        }
-        Err(e) => {
-            let at = trc_diagnostics::offset_of(text, 1, e.column().max(1));
-            return Err(Box::new(
-                Diagnostic::error(format!("this frame is not valid JSON: {e}"))
-                    .with_code("E0302")
-                    .with_primary(at.min(text.len())..(at + 1).min(text.len()), "here")
-                    .with_help(
-                        "each line must be one JSON object; NaN and infinities are not JSON",
-                    ),
-            ));
-        }
-    };
-    for (input, slot) in netlist.inputs.iter().zip(values.iter_mut()) {
-        let key_span = find_key(text, &input.key);
-        let Some(value) = frame.get(&input.key) else {
-            return Err(Box::new(
-                Diagnostic::error(format!(
-                    "percept `{}` is missing from this frame",
-                    input.key
-                ))
-                .with_code("E0303")
-                .with_primary(0..text.len(), "in this frame")
-                .with_help(format!(
-                    "every frame must give every percept the program reads; add \"{}\": {}",
-                    input.key,
-                    match input.kind {
-                        InputKind::Truth => "a truth value in [0, 1]",
-                        InputKind::Number => "a number",
-                    }
-                )),
-            ));
-        };
-        let v = match (value, input.kind) {
-            (Value::Bool(b), InputKind::Truth) => f64::from(u8::from(*b)),
-            (Value::Number(n), _) => n.as_f64().unwrap_or(f64::NAN),
-            _ => f64::NAN,
-        };
-        let problem = match input.kind {
-            _ if !v.is_finite() && !matches!(value, Value::Number(_)) => Some(match input.kind {
-                InputKind::Truth => "must be a number in [0, 1] or a boolean",
-                InputKind::Number => "must be a number",
-            }),
-            _ if !v.is_finite() => Some("must be finite"),
-            InputKind::Truth if !(0.0..=1.0).contains(&v) => {
-                Some("is a truth value and must lie in [0, 1]")
-            }
-            _ => None,
-        };
-        if let Some(problem) = problem {
-            return Err(Box::new(
-                Diagnostic::error(format!("percept `{}` {problem}, found {value}", input.key))
-                    .with_code("E0304")
-                    .with_primary(key_span.unwrap_or(0..text.len()), "this value")
-                    .with_help(match input.kind {
-                        InputKind::Truth => "truth values are numbers from 0 to 1, or true/false",
-                        InputKind::Number => "numeric percepts are finite numbers",
-                    }),
-            ));
-        }
-        *slot = v;
-    }
-    Ok(())
-}
-
-/// The span of `"key"` in a frame's text, for pointing at a bad value.
-fn find_key(text: &str, key: &str) -> Option<std::ops::Range<usize>> {
-    let quoted = format!("\"{key}\"");
-    text.find(&quoted).map(|i| i..i + quoted.len())
 }

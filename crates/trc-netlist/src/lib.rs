@@ -10,6 +10,7 @@
 //! named channels. Nothing here does I/O.
 
 pub mod eval;
+pub mod frame;
 pub mod ir;
 pub mod lower;
 pub mod naive;

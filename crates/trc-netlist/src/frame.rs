@@ -1,0 +1,103 @@
+//! Reading one JSON frame of percept values into a netlist's inputs: the
+//! input format of `trc eval`, and of any host that drives a netlist.
+
+use serde_json::{Map, Value};
+use trc_diagnostics::Diagnostic;
+
+use crate::ir::{InputKind, Netlist};
+
+/// Fills `values` (one per netlist input) from one frame line: a JSON
+/// object whose keys are percept keys. Truth values are numbers in [0, 1] or
+/// booleans; numbers must be finite; keys the netlist does not read are
+/// ignored. The error is located in `text`.
+pub fn read_frame(
+    netlist: &Netlist,
+    text: &str,
+    values: &mut [f64],
+) -> Result<(), Box<Diagnostic>> {
+    let frame: Map<String, Value> = match serde_json::from_str::<Value>(text) {
+        Ok(Value::Object(map)) => map,
+        Ok(_) => {
+            return Err(Box::new(
+                Diagnostic::error("a frame must be a JSON object")
+                    .with_code("E0301")
+                    .with_primary(0..text.len(), "not an object")
+                    .with_help(
+                        r#"write one object per line: {"facing_bar": 0.25, "bar_distance": 3.1}"#,
+                    ),
+            ));
+        }
+        Err(e) => {
+            // serde_json counts columns in bytes; keep the span on characters.
+            let mut at = (e.column().max(1) - 1).min(text.len());
+            while !text.is_char_boundary(at) {
+                at -= 1;
+            }
+            let end = text[at..].chars().next().map_or(at, |c| at + c.len_utf8());
+            return Err(Box::new(
+                Diagnostic::error(format!("this frame is not valid JSON: {e}"))
+                    .with_code("E0302")
+                    .with_primary(at..end, "here")
+                    .with_help(
+                        "each line must be one JSON object; NaN and infinities are not JSON",
+                    ),
+            ));
+        }
+    };
+    for (input, slot) in netlist.inputs.iter().zip(values.iter_mut()) {
+        let key_span = find_key(text, &input.key);
+        let Some(value) = frame.get(&input.key) else {
+            return Err(Box::new(
+                Diagnostic::error(format!(
+                    "percept `{}` is missing from this frame",
+                    input.key
+                ))
+                .with_code("E0303")
+                .with_primary(0..text.len(), "in this frame")
+                .with_help(format!(
+                    "every frame must give every percept the program reads; add \"{}\": {}",
+                    input.key,
+                    match input.kind {
+                        InputKind::Truth => "a truth value in [0, 1]",
+                        InputKind::Number => "a number",
+                    }
+                )),
+            ));
+        };
+        let v = match (value, input.kind) {
+            (Value::Bool(b), InputKind::Truth) => f64::from(u8::from(*b)),
+            (Value::Number(n), _) => n.as_f64().unwrap_or(f64::NAN),
+            _ => f64::NAN,
+        };
+        let problem = match input.kind {
+            _ if !v.is_finite() && !matches!(value, Value::Number(_)) => Some(match input.kind {
+                InputKind::Truth => "must be a number in [0, 1] or a boolean",
+                InputKind::Number => "must be a number",
+            }),
+            _ if !v.is_finite() => Some("must be finite"),
+            InputKind::Truth if !(0.0..=1.0).contains(&v) => {
+                Some("is a truth value and must lie in [0, 1]")
+            }
+            _ => None,
+        };
+        if let Some(problem) = problem {
+            return Err(Box::new(
+                Diagnostic::error(format!("percept `{}` {problem}, found {value}", input.key))
+                    .with_code("E0304")
+                    .with_primary(key_span.unwrap_or(0..text.len()), "this value")
+                    .with_help(match input.kind {
+                        InputKind::Truth => "truth values are numbers from 0 to 1, or true/false",
+                        InputKind::Number => "numeric percepts are finite numbers",
+                    }),
+            ));
+        }
+        *slot = v;
+    }
+    Ok(())
+}
+
+/// The span of `"key"` in a frame's text, for pointing at a bad value.
+fn find_key(text: &str, key: &str) -> Option<std::ops::Range<usize>> {
+    let quoted = format!("\"{key}\"");
+    text.find(&quoted).map(|i| i..i + quoted.len())
+}
