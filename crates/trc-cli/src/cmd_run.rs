@@ -31,12 +31,15 @@ pub fn run(args: &RunArgs) -> CmdResult {
                 .map_err(|d| Failure::located(path.display().to_string(), &text, vec![d]))?
         }
     };
-    let mut runner = Runner::new(&netlist, trc_runner::Botworld(world), options).map_err(|e| {
-        Failure::message(format!(
-            "error: `{}` cannot run in this world: {e}",
-            args.program.display()
-        ))
-    })?;
+    let mut runner =
+        Runner::new(&netlist, trc_runner::Botworld(world.clone()), options).map_err(|e| {
+            located_binding_errors(args, &netlist, &world).unwrap_or_else(|| {
+                Failure::message(format!(
+                    "error: `{}` cannot run in this world: {e}",
+                    args.program.display()
+                ))
+            })
+        })?;
     let format = match args.format {
         TraceFormat::Table => Format::Table,
         TraceFormat::Jsonl => Format::Jsonl,
@@ -63,4 +66,21 @@ pub fn run(args: &RunArgs) -> CmdResult {
         End::Goal => ExitCode::SUCCESS,
         End::Ticks => ExitCode::from(NO_GOAL),
     })
+}
+
+/// The binding errors as `trc check --world` reports them, located in the
+/// program's source; `None` for a netlist file (no source to point into).
+fn located_binding_errors(
+    args: &RunArgs,
+    netlist: &trc_netlist::Netlist,
+    world: &Botworld,
+) -> Option<Failure> {
+    let text = read_text(&args.program).ok()?;
+    if crate::program::is_netlist(&args.program, &text) {
+        return None;
+    }
+    let file = trc_syntax::parse(&text).ok()?;
+    let uses = trc_check::world::Uses::of(&file);
+    let errors = trc_check::world::check(netlist, &trc_runner::Botworld(world.clone()), &uses);
+    (!errors.is_empty()).then(|| Failure::located(args.program.display().to_string(), &text, errors))
 }
