@@ -10,12 +10,16 @@
 //! named channels. Nothing here does I/O.
 
 pub mod eval;
+pub mod fast;
+pub mod frames;
+pub mod interp;
 pub mod ir;
 pub mod lower;
 pub mod naive;
 pub mod resolve;
 
 pub use eval::{Blend, EvalOptions, Evaluator, Mode, TNorm};
+pub use fast::{FastEvaluator, Strategy};
 pub use ir::Netlist;
 pub use trc_diagnostics::Diagnostic;
 

@@ -1,0 +1,169 @@
+//! Every engine computes what the reference [`Evaluator`] computes.
+//!
+//! Over the same random programs and frames as `eisa_matches_naive` (crisp,
+//! crisp with a lower cut, and fuzzy with all three T-norms, every blend):
+//! the fast evaluator with each strategy, the tree-walking interpreter and
+//! the naive figure-2b circuit give every rule's activation, every command
+//! and the goal within 1e-9 of the reference.
+
+mod common;
+
+use common::{Gen, frame};
+use proptest::prelude::*;
+use trc_netlist::interp::{Interpreter, NaiveCircuit, Tree};
+use trc_netlist::{Blend, EvalOptions, Evaluator, FastEvaluator, Mode, Strategy, TNorm, resolve};
+
+const TOLERANCE: f64 = 1e-9;
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= TOLERANCE
+}
+
+fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
+    let mut g = Gen::new(seed);
+    let text = g.program();
+    let file =
+        trc_syntax::parse(&text).map_err(|d| TestCaseError::fail(format!("{d:?}\n{text}")))?;
+    let program =
+        resolve::resolve(&file, None).map_err(|d| TestCaseError::fail(format!("{d:?}\n{text}")))?;
+    let netlist = trc_netlist::lower::lower(&program, &text)
+        .map_err(|d| TestCaseError::fail(format!("{d:?}\n{text}")))?;
+    let tree =
+        Tree::new(&program, &netlist).map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
+    let blend = [Blend::Sum, Blend::Average, Blend::Max][g.rng.below(3)];
+    let cut = if mode == Mode::Crisp && g.rng.chance(30) {
+        0.5
+    } else {
+        1.0
+    };
+    let options = EvalOptions {
+        mode,
+        tnorm,
+        blend,
+        cut,
+    };
+    let mut reference = Evaluator::new(&netlist, options);
+    let mut auto = FastEvaluator::new(&netlist, options);
+    let mut full = FastEvaluator::with_strategy(&netlist, options, Strategy::Full);
+    let mut lazy = FastEvaluator::with_strategy(&netlist, options, Strategy::Lazy);
+    prop_assert!(
+        lazy.is_lazy(),
+        "a compiled netlist has the EISA shape\n{}",
+        text
+    );
+    prop_assert_eq!(auto.is_lazy(), mode == Mode::Crisp);
+    let mut interp = Interpreter::new(&tree, options);
+    let mut naive = NaiveCircuit::new(&tree, options);
+    for _ in 0..4 {
+        let (values, map) = frame(&mut g.rng, &netlist);
+        reference.eval(&values);
+        for fast in [&mut auto, &mut full, &mut lazy] {
+            fast.eval(&values);
+        }
+        interp.eval(&values);
+        naive.eval(&values);
+        let ctx = || format!("({mode:?}, {tnorm:?}, {blend:?}, cut {cut})\n{text}\nframe {map:?}");
+        for (b, block) in netlist.blocks.iter().enumerate() {
+            let want = reference.activation(b as u32);
+            let got = [
+                ("fast auto", auto.activation(b as u32)),
+                ("fast full", full.activation(b as u32)),
+                ("fast lazy", lazy.activation(b as u32)),
+                ("interp", interp.activation(b as u32)),
+                ("naive", naive.activation(b as u32)),
+            ];
+            for (engine, a) in got {
+                prop_assert!(
+                    close(a, want),
+                    "{}: {engine} {a} vs reference {want} {}",
+                    block.id,
+                    ctx()
+                );
+            }
+        }
+        let want: Vec<f64> = reference.commands().to_vec();
+        let all: [(&str, &[f64]); 5] = [
+            ("fast auto", auto.commands()),
+            ("fast full", full.commands()),
+            ("fast lazy", lazy.commands()),
+            ("interp", interp.commands()),
+            ("naive", naive.commands()),
+        ];
+        for (engine, got) in all {
+            prop_assert_eq!(got.len(), want.len());
+            for (c, (&x, &y)) in got.iter().zip(&want).enumerate() {
+                prop_assert!(
+                    close(x, y),
+                    "channel {c}: {engine} {x} vs reference {y} {}",
+                    ctx()
+                );
+            }
+        }
+        for fast in [&auto, &full, &lazy] {
+            prop_assert!(close(fast.goal(), reference.goal()), "goal {}", ctx());
+            let got: Vec<(&str, f64)> = fast.active().map(|(b, a)| (b.id.as_str(), a)).collect();
+            let want: Vec<(&str, f64)> = reference
+                .active()
+                .map(|(b, a)| (b.id.as_str(), a))
+                .collect();
+            prop_assert_eq!(got.len(), want.len(), "active {}", ctx());
+            for (x, y) in got.iter().zip(&want) {
+                prop_assert!(
+                    x.0 == y.0 && close(x.1, y.1),
+                    "active {x:?} vs {y:?} {}",
+                    ctx()
+                );
+            }
+        }
+        let got: Vec<&str> = interp.active().map(|(b, _)| b.id.as_str()).collect();
+        let want: Vec<&str> = reference.active().map(|(b, _)| b.id.as_str()).collect();
+        prop_assert_eq!(got, want, "interp active {}", ctx());
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 1500, ..ProptestConfig::default() })]
+
+    #[test]
+    fn crisp(seed in any::<u64>()) {
+        check(seed, Mode::Crisp, TNorm::Min)?;
+    }
+
+    #[test]
+    fn crisp_product(seed in any::<u64>()) {
+        check(seed, Mode::Crisp, TNorm::Product)?;
+    }
+
+    #[test]
+    fn fuzzy_min(seed in any::<u64>()) {
+        check(seed, Mode::Fuzzy, TNorm::Min)?;
+    }
+
+    #[test]
+    fn fuzzy_product(seed in any::<u64>()) {
+        check(seed, Mode::Fuzzy, TNorm::Product)?;
+    }
+
+    #[test]
+    fn fuzzy_lukasiewicz(seed in any::<u64>()) {
+        check(seed, Mode::Fuzzy, TNorm::Lukasiewicz)?;
+    }
+}
+
+/// A hand-edited netlist whose blocks are not chained as lowering chains them
+/// still evaluates correctly: the lazy strategy declines it.
+#[test]
+fn lazy_declines_a_netlist_of_another_shape() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../programs/bar_grab.tr"
+    ))
+    .expect("bar_grab.tr");
+    let mut netlist = trc_netlist::compile(&text, None).expect("compiles");
+    // Rule 3 enabled by rule 1's quelch: skips rule 2's squelch.
+    netlist.blocks[2].enable = netlist.blocks[0].quelch;
+    let options = EvalOptions::default();
+    let lazy = FastEvaluator::with_strategy(&netlist, options, Strategy::Lazy);
+    assert!(!lazy.is_lazy());
+}
