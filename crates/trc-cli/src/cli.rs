@@ -40,6 +40,38 @@ pub enum Command {
         | trc eval programs/bar_grab.tr --mode fuzzy"
     )]
     Eval(EvalCmdArgs),
+    /// Draw the program's circuit as Graphviz DOT: EISA blocks or the naive circuit.
+    #[command(after_help = "Examples:\n  \
+        trc dot programs/bar_grab.tr | dot -Tsvg -o bar_grab.svg\n  \
+        trc dot programs/bar_grab.tr --form naive -o bar_grab_naive.dot\n\n\
+        See docs/circuits.md for the two forms.")]
+    Dot(DotArgs),
+    /// Count the circuit's rules, gates and wires, in EISA and naive form.
+    #[command(after_help = "Examples:\n  \
+        trc stats programs/bar_grab.tr\n  \
+        trc stats programs/bar_grab.tr --json\n\n\
+        See docs/circuits.md for how gates and wires are counted and the JSON fields.")]
+    Stats(StatsArgs),
+    /// Run the program against Botworld and print a trace, one record per tick.
+    #[command(
+        after_help = "Exit status: 0 when the goal was reached, 3 when --ticks ran out first.\n\n\
+        Examples:\n  \
+        trc run programs/bar_grab.tr\n  \
+        trc run programs/bar_grab.tr --mode fuzzy --format jsonl\n  \
+        trc run programs/guarded_bar_grab.tr --world programs/worlds/obstacle.ron --format none\n  \
+        trc run programs/bar_grab.tr --format csv > trace.csv"
+    )]
+    Run(RunArgs),
+    /// Static checks: completeness, dead rules, unused items, and a world's percepts and actions.
+    #[command(
+        after_help = "Exit status: 0 when clean or with warnings only (1 with \
+        --deny-warnings), 1 on errors.\n\n\
+        Examples:\n  \
+        trc check programs/bar_grab.tr\n  \
+        trc check programs/fetch.tr --world programs/botworld.ron --deny-warnings\n\n\
+        Every diagnostic is explained in docs/checks.md."
+    )]
+    Check(CheckArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -61,6 +93,9 @@ pub struct CompileArgs {
     /// The entry sequence (default: the one marked `main`, else the only one).
     #[arg(long, value_name = "NAME")]
     pub entry: Option<String>,
+    /// Do not print `trc check`'s warnings.
+    #[arg(short, long)]
+    pub quiet: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -140,9 +175,101 @@ pub struct EvalCmdArgs {
     pub entry: Option<String>,
 }
 
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FormArg {
+    /// One EISA block per rule, chained Quelch -> Enable (Katz, figure 4).
+    Eisa,
+    /// One n-ary conjunction per rule (Katz, figure 2b).
+    Naive,
+}
+
+#[derive(Debug, Args)]
+pub struct DotArgs {
+    /// The program: a `.tr` source or a compiled netlist.
+    pub program: PathBuf,
+    /// Which circuit to draw.
+    #[arg(long, value_enum, default_value_t = FormArg::Eisa)]
+    pub form: FormArg,
+    /// Write the DOT text here instead of stdout (written whole or not at all).
+    #[arg(short, long, value_name = "OUT")]
+    pub output: Option<PathBuf>,
+    /// The entry sequence (default: the one marked `main`, else the only one).
+    #[arg(long, value_name = "NAME")]
+    pub entry: Option<String>,
+}
+
+#[derive(Debug, Args)]
+pub struct StatsArgs {
+    /// The program: a `.tr` source or a compiled netlist.
+    pub program: PathBuf,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// The entry sequence (default: the one marked `main`, else the only one).
+    #[arg(long, value_name = "NAME")]
+    pub entry: Option<String>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum TraceFormat {
+    /// Aligned columns, one line a tick, then a summary line.
+    Table,
+    /// One JSON object per tick, then a summary object.
+    Jsonl,
+    /// A header row and one row per tick (the summary goes to stderr).
+    Csv,
+    /// Only the summary line.
+    None,
+}
+
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The program: a `.tr` source or a compiled netlist.
+    pub program: PathBuf,
+    /// The Botworld file (RON); default: the embedded world.
+    #[arg(long, value_name = "WORLD.ron")]
+    pub world: Option<PathBuf>,
+    #[command(flatten)]
+    pub eval: EvalArgs,
+    /// Stop after N ticks without the goal (0: no tick at all).
+    #[arg(long, value_name = "N", default_value_t = 5000)]
+    pub ticks: u64,
+    /// The trace format.
+    #[arg(long, value_enum, default_value_t = TraceFormat::Table)]
+    pub format: TraceFormat,
+    /// The entry sequence (default: the one marked `main`, else the only one).
+    #[arg(long, value_name = "NAME")]
+    pub entry: Option<String>,
+    /// Do not print `trc check`'s warnings.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// The program: a `.tr` source (a netlist gets the logic checks only).
+    pub program: PathBuf,
+    /// Also check the program against this Botworld file.
+    #[arg(long, value_name = "WORLD.ron")]
+    pub world: Option<PathBuf>,
+    /// Exit 1 when there are warnings, not only on errors.
+    #[arg(long)]
+    pub deny_warnings: bool,
+    /// The crisp threshold the logic checks assume, in (0, 1].
+    #[arg(long, value_name = "X", default_value_t = 1.0)]
+    pub cut: f64,
+    /// The entry sequence (default: the one marked `main`, else the only one).
+    #[arg(long, value_name = "NAME")]
+    pub entry: Option<String>,
+}
+
 pub fn dispatch(cli: Cli) -> CmdResult {
     match cli.command {
         Command::Compile(args) => crate::cmd_compile::run(&args),
         Command::Eval(args) => crate::cmd_eval::run(&args),
+        Command::Dot(args) => crate::cmd_dot::run(&args),
+        Command::Stats(args) => crate::cmd_stats::run(&args),
+        Command::Run(args) => crate::cmd_run::run(&args),
+        Command::Check(args) => crate::cmd_check::run(&args),
     }
 }

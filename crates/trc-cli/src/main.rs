@@ -6,8 +6,12 @@
 //! reached) in one place.
 
 mod cli;
+mod cmd_check;
 mod cmd_compile;
+mod cmd_dot;
 mod cmd_eval;
+mod cmd_run;
+mod cmd_stats;
 mod program;
 mod report;
 
