@@ -4,6 +4,7 @@
 //! binary through `CARGO_BIN_EXE_trc` or the libraries directly.
 
 mod bad;
+mod bench;
 mod check;
 mod compile_eval;
 mod dot;

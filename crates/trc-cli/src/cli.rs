@@ -72,6 +72,12 @@ pub enum Command {
         Every diagnostic is explained in docs/checks.md."
     )]
     Check(CheckArgs),
+    /// Measure tick speed: the netlist, a tree-walking interpreter or the naive circuit.
+    #[command(after_help = "Examples:\n  \
+        trc bench programs/bar_grab.tr\n  \
+        trc bench programs/bar_grab.tr --mode fuzzy --engine interp --json\n\n\
+        See docs/performance.md for the engines and the figures.")]
+    Bench(crate::cmd_bench::BenchArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -271,5 +277,6 @@ pub fn dispatch(cli: Cli) -> CmdResult {
         Command::Stats(args) => crate::cmd_stats::run(&args),
         Command::Run(args) => crate::cmd_run::run(&args),
         Command::Check(args) => crate::cmd_check::run(&args),
+        Command::Bench(args) => crate::cmd_bench::run(&args),
     }
 }

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use serde_json::{Map, Value};
 use trc_diagnostics::Diagnostic;
 use trc_netlist::ir::{InputKind, Netlist};
-use trc_netlist::{EvalOptions, Evaluator};
+use trc_netlist::{EvalOptions, FastEvaluator};
 
 use crate::cli::EvalCmdArgs;
 use crate::program::{ignore_broken_pipe, load};
@@ -32,7 +32,7 @@ pub fn eval_stream(
     input: impl BufRead,
     mut output: impl Write,
 ) -> Result<(), Failure> {
-    let mut evaluator = Evaluator::new(netlist, options);
+    let mut evaluator = FastEvaluator::new(netlist, options);
     let mut values = vec![0.0; netlist.inputs.len()];
     let mut line = String::new();
     let mut input = input;
@@ -68,7 +68,7 @@ pub fn eval_stream(
 }
 
 /// `{"active":{...},"commands":{...}}` and a newline.
-fn result_line(netlist: &Netlist, evaluator: &Evaluator<'_>) -> String {
+fn result_line(netlist: &Netlist, evaluator: &FastEvaluator<'_>) -> String {
     let mut active = Map::new();
     for (block, a) in evaluator.active() {
         active.insert(block.id.clone(), json_number(a));

@@ -6,6 +6,7 @@
 //! reached) in one place.
 
 mod cli;
+mod cmd_bench;
 mod cmd_check;
 mod cmd_compile;
 mod cmd_dot;

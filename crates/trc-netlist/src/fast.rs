@@ -28,15 +28,19 @@
 //!   the EISA shape `lower` produces (checked at set-up, gate by gate; a
 //!   hand-made netlist of another shape falls back to `Full`).
 //!
-//! `Auto` picks `Lazy` in crisp mode and `Full` in fuzzy mode.
+//! `Auto` picks `Lazy` in crisp mode (for netlists of at least
+//! [`AUTO_LAZY_GATES`] gates) and `Full` otherwise.
 
 use crate::eval::{Blend, EvalOptions, Mode, TNorm};
 use crate::ir::*;
 
+/// `Auto` goes lazy in crisp mode from this many gates on.
+pub const AUTO_LAZY_GATES: usize = 64;
+
 /// How [`FastEvaluator`] walks the netlist.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Strategy {
-    /// `Lazy` in crisp mode, `Full` in fuzzy mode.
+    /// `Lazy` in crisp mode from [`AUTO_LAZY_GATES`] gates on, else `Full`.
     #[default]
     Auto,
     /// Every gate, every tick.
@@ -444,7 +448,11 @@ impl<'n> FastEvaluator<'n> {
             }
         }
         let lazy_wanted = match strategy {
-            Strategy::Auto => options.mode == Mode::Crisp,
+            // Below a few dozen gates the walk's bookkeeping costs more than
+            // the gates it skips (measured on bar_grab.tr).
+            Strategy::Auto => {
+                options.mode == Mode::Crisp && netlist.gate_count() >= AUTO_LAZY_GATES
+            }
             Strategy::Full => false,
             Strategy::Lazy => true,
         };

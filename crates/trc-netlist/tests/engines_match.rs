@@ -51,7 +51,10 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
         "a compiled netlist has the EISA shape\n{}",
         text
     );
-    prop_assert_eq!(auto.is_lazy(), mode == Mode::Crisp);
+    prop_assert_eq!(
+        auto.is_lazy(),
+        mode == Mode::Crisp && netlist.gate_count() >= trc_netlist::fast::AUTO_LAZY_GATES
+    );
     let mut interp = Interpreter::new(&tree, options);
     let mut naive = NaiveCircuit::new(&tree, options);
     for _ in 0..4 {

@@ -9,9 +9,9 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use trc_netlist::frames;
 use trc_netlist::interp::{Interpreter, Tree};
 use trc_netlist::{Blend, EvalOptions, FastEvaluator, Mode, Strategy, TNorm, resolve};
-use trc_netlist::frames;
 
 struct Counting;
 

@@ -1,0 +1,163 @@
+//! `trc bench`: how fast one engine ticks the program, on pseudo-random
+//! frames generated before timing (a ring of [`RING`] frames from a fixed
+//! seed, see `trc_netlist::frames`), so engines can be compared side by side.
+
+use std::hint::black_box;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::{Args, ValueEnum};
+use trc_netlist::interp::{Interpreter, NaiveCircuit, Tree};
+use trc_netlist::{EvalOptions, FastEvaluator, Mode, Netlist, frames, resolve};
+
+use crate::cli::EvalArgs;
+use crate::program::{is_netlist, load, read_text};
+use crate::{CmdResult, Failure};
+
+/// Frames in the ring the ticks cycle through.
+pub const RING: usize = 256;
+/// `--ticks` when not given.
+pub const DEFAULT_TICKS: u64 = 100_000;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Engine {
+    /// The compiled EISA netlist, by the fast evaluator (as `run` and `eval` use it).
+    Netlist,
+    /// A tree-walking interpreter over the program, as T-R systems run today.
+    Interp,
+    /// The naive semantic circuit (Katz, figure 2b): O(n²) gates per instance.
+    Naive,
+}
+
+impl Engine {
+    fn name(self) -> &'static str {
+        match self {
+            Engine::Netlist => "netlist",
+            Engine::Interp => "interp",
+            Engine::Naive => "naive",
+        }
+    }
+}
+
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// The program: a `.tr` source (any engine) or a compiled netlist (`netlist` only).
+    pub program: PathBuf,
+    #[command(flatten)]
+    pub eval: EvalArgs,
+    /// How many ticks to time.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_TICKS)]
+    pub ticks: u64,
+    /// Which engine evaluates the program.
+    #[arg(long, value_enum, default_value_t = Engine::Netlist)]
+    pub engine: Engine,
+    /// One JSON object instead of a readable line.
+    #[arg(long)]
+    pub json: bool,
+    /// The entry sequence (default: the one marked `main`, else the only one).
+    #[arg(long, value_name = "NAME")]
+    pub entry: Option<String>,
+}
+
+pub fn run(args: &BenchArgs) -> CmdResult {
+    let options = args.eval.options()?;
+    if args.ticks == 0 {
+        return Err(Failure::message(
+            "error: --ticks must be at least 1\n  = help: the default is 100000",
+        ));
+    }
+    let netlist = load(&args.program, args.entry.as_deref())?;
+    let ring = frames::frames(&netlist, RING, frames::SEED);
+    let nanos = match args.engine {
+        Engine::Netlist => {
+            let mut e = FastEvaluator::new(&netlist, options);
+            time(args.ticks, &ring, netlist.inputs.len(), |f| {
+                e.eval(f);
+                e.commands()[..].first().copied().unwrap_or(0.0) + e.goal()
+            })
+        }
+        Engine::Interp | Engine::Naive => {
+            let text = read_text(&args.program)?;
+            if is_netlist(&args.program, &text) {
+                return Err(Failure::message(format!(
+                    "error: the `{}` engine needs the `.tr` source, and `{}` is a netlist\n  \
+                     = help: pass the program's `.tr` file, or use `--engine netlist`",
+                    args.engine.name(),
+                    args.program.display()
+                )));
+            }
+            // `load` compiled this text already, so it parses and resolves.
+            let file = trc_syntax::parse(&text)
+                .map_err(|_| Failure::message("error: the program no longer parses"))?;
+            let program = resolve::resolve(&file, args.entry.as_deref())
+                .map_err(|_| Failure::message("error: the program no longer resolves"))?;
+            let tree = Tree::new(&program, &netlist)
+                .map_err(|e| Failure::message(format!("error: {e}")))?;
+            if args.engine == Engine::Interp {
+                let mut e = Interpreter::new(&tree, options);
+                time(args.ticks, &ring, netlist.inputs.len(), |f| {
+                    e.eval(f);
+                    e.commands().first().copied().unwrap_or(0.0)
+                })
+            } else {
+                let mut e = NaiveCircuit::new(&tree, options);
+                time(args.ticks, &ring, netlist.inputs.len(), |f| {
+                    e.eval(f);
+                    e.commands().first().copied().unwrap_or(0.0)
+                })
+            }
+        }
+    };
+    println!("{}", report(args, &netlist, &options, nanos));
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Nanoseconds for `ticks` calls of `tick` over the frame ring.
+fn time(ticks: u64, ring: &[f64], width: usize, mut tick: impl FnMut(&[f64]) -> f64) -> f64 {
+    let frame = |i: u64| &ring[(i as usize % RING) * width..][..width];
+    // A short warm-up, so the first timed tick does not pay for cold caches.
+    for i in 0..ticks.min(1000) {
+        black_box(tick(frame(i)));
+    }
+    let start = Instant::now();
+    for i in 0..ticks {
+        black_box(tick(black_box(frame(i))));
+    }
+    start.elapsed().as_nanos() as f64
+}
+
+fn report(args: &BenchArgs, netlist: &Netlist, options: &EvalOptions, nanos: f64) -> String {
+    let gates = netlist.gate_count();
+    let ns_per_tick = nanos / args.ticks as f64;
+    let seconds = (nanos / 1e9).max(1e-12);
+    let gate_evals_per_sec = gates as f64 * args.ticks as f64 / seconds;
+    let mode = match options.mode {
+        Mode::Crisp => "crisp",
+        Mode::Fuzzy => "fuzzy",
+    };
+    if args.json {
+        let mut map = serde_json::Map::new();
+        map.insert("engine".into(), args.engine.name().into());
+        map.insert("mode".into(), mode.into());
+        map.insert("gates".into(), gates.into());
+        map.insert("ticks".into(), args.ticks.into());
+        map.insert("ns_per_tick".into(), json_f64(ns_per_tick));
+        map.insert("gate_evals_per_sec".into(), json_f64(gate_evals_per_sec));
+        serde_json::Value::Object(map).to_string()
+    } else {
+        format!(
+            "{}: {} {mode}, {gates} gates, {} ticks: {ns_per_tick:.1} ns/tick, \
+             {:.1} ticks/s, {:.3e} gate evals/s",
+            args.program.display(),
+            args.engine.name(),
+            args.ticks,
+            1e9 / ns_per_tick.max(1e-9),
+            gate_evals_per_sec
+        )
+    }
+}
+
+fn json_f64(v: f64) -> serde_json::Value {
+    serde_json::Number::from_f64(v).map_or(serde_json::Value::Null, serde_json::Value::Number)
+}

@@ -1,0 +1,265 @@
+//! `cargo bench -p trc-netlist --bench table`: every engine on every program
+//! size, measured side by side in one process, printed as the markdown table
+//! `docs/performance.md` shows. Each figure is the median of 5 timed runs of
+//! at least 50 ms each (or at least one tick), on a ring of 256 frames.
+//!
+//! `TRC_BENCH_MAX_RULES` caps the sizes (default: all); the naive circuit is
+//! capped at 10 000 rules (its O(n²) gates make 100 000 take seconds per tick).
+
+mod support;
+
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use trc_netlist::interp::{Interpreter, NaiveCircuit, Tree};
+use trc_netlist::{EvalOptions, FastEvaluator, Mode, Strategy, TNorm, frames, resolve};
+
+const RING: usize = 256;
+const NAIVE_MAX_RULES: usize = 10_000;
+
+/// Median nanoseconds per call of `f(i)`.
+fn measure(mut f: impl FnMut(usize)) -> f64 {
+    let mut runs = Vec::new();
+    let mut i = 0;
+    for _ in 0..5 {
+        let start = Instant::now();
+        let mut n = 0u64;
+        while n == 0 || start.elapsed() < Duration::from_millis(50) {
+            for _ in 0..16 {
+                f(i);
+                i += 1;
+                n += 1;
+            }
+        }
+        runs.push(start.elapsed().as_nanos() as f64 / n as f64);
+    }
+    runs.sort_by(f64::total_cmp);
+    runs[2]
+}
+
+fn fmt_ns(ns: f64) -> String {
+    if ns >= 1e6 {
+        format!("{:.2} ms", ns / 1e6)
+    } else if ns >= 1e3 {
+        format!("{:.2} µs", ns / 1e3)
+    } else {
+        format!("{ns:.1} ns")
+    }
+}
+
+struct Row {
+    name: String,
+    gates: usize,
+    netlist: f64,
+    full: f64,
+    interp: f64,
+    naive: Option<f64>,
+}
+
+fn engines(name: String, text: &str, rules: usize, options: EvalOptions) -> Row {
+    let file = trc_syntax::parse(text).expect("parses");
+    let program = resolve::resolve(&file, None).expect("resolves");
+    let netlist = trc_netlist::lower::lower(&program, text).expect("lowers");
+    let tree = Tree::new(&program, &netlist).expect("tree");
+    let ring = frames::frames(&netlist, RING, frames::SEED);
+    let w = netlist.inputs.len();
+    let frame = |i: usize| black_box(&ring[(i % RING) * w..][..w]);
+    let mut fast = FastEvaluator::new(&netlist, options);
+    let netlist_ns = measure(|i| {
+        fast.eval(frame(i));
+        black_box(fast.commands());
+    });
+    let mut full = FastEvaluator::with_strategy(&netlist, options, Strategy::Full);
+    let full_ns = measure(|i| {
+        full.eval(frame(i));
+        black_box(full.commands());
+    });
+    let mut interp = Interpreter::new(&tree, options);
+    let interp_ns = measure(|i| {
+        interp.eval(frame(i));
+        black_box(interp.commands());
+    });
+    let naive_ns = (rules <= NAIVE_MAX_RULES).then(|| {
+        let mut naive = NaiveCircuit::new(&tree, options);
+        measure(|i| {
+            naive.eval(frame(i));
+            black_box(naive.commands());
+        })
+    });
+    Row {
+        name,
+        gates: netlist.gate_count(),
+        netlist: netlist_ns,
+        full: full_ns,
+        interp: interp_ns,
+        naive: naive_ns,
+    }
+}
+
+fn print_rows(title: &str, rows: &[Row]) {
+    println!("\n### {title}\n");
+    println!(
+        "| program | gates | netlist | (full tape) | interp | naive | interp / netlist | naive / netlist | M gate evals/s |"
+    );
+    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
+    for r in rows {
+        let naive = r.naive.map_or("—".into(), fmt_ns);
+        let naive_ratio = r
+            .naive
+            .map_or("—".into(), |n| format!("{:.1}×", n / r.netlist));
+        println!(
+            "| {} | {} | {} | {} | {} | {} | {:.1}× | {} | {:.0} |",
+            r.name,
+            r.gates,
+            fmt_ns(r.netlist),
+            fmt_ns(r.full),
+            fmt_ns(r.interp),
+            naive,
+            r.interp / r.netlist,
+            naive_ratio,
+            r.gates as f64 / r.netlist * 1e3
+        );
+    }
+}
+
+fn compile_table(max: usize) {
+    println!("\n### Compile (parse, resolve, lower) and serialise\n");
+    println!("| rules | flat: compile | × previous size | nested: compile | RON out |");
+    println!("| ---: | ---: | ---: | ---: | ---: |");
+    let mut prev: Option<(usize, f64)> = None;
+    let mut sizes: Vec<usize> = support::SIZES
+        .iter()
+        .copied()
+        .filter(|&n| n <= max)
+        .collect();
+    if max >= 100_000 {
+        sizes.push(200_000);
+    }
+    for n in sizes {
+        let flat = support::program(n, false);
+        let nested = support::program(n, true);
+        let t_flat = measure(|_| {
+            black_box(trc_netlist::compile(black_box(&flat), None).expect("compiles"));
+        });
+        let t_nested = measure(|_| {
+            black_box(trc_netlist::compile(black_box(&nested), None).expect("compiles"));
+        });
+        let netlist = trc_netlist::compile(&flat, None).expect("compiles");
+        let t_ron = measure(|_| {
+            black_box(netlist.to_ron());
+        });
+        let growth = prev.map_or("—".into(), |(pn, pt)| {
+            format!("{:.2}× for {}× rules", t_flat / pt, n / pn)
+        });
+        println!(
+            "| {n} | {} | {growth} | {} | {} |",
+            fmt_ns(t_flat),
+            fmt_ns(t_nested),
+            fmt_ns(t_ron)
+        );
+        prev = Some((n, t_flat));
+    }
+}
+
+fn bar_grab_table() {
+    println!("\n### bar_grab.tr against the hand-written native fn\n");
+    println!("| mode | native fn | netlist | netlist / native | interp | interp / native |");
+    println!("| --- | ---: | ---: | ---: | ---: | ---: |");
+    let text = support::BAR_GRAB;
+    let file = trc_syntax::parse(text).expect("parses");
+    let program = resolve::resolve(&file, None).expect("resolves");
+    let netlist = trc_netlist::lower::lower(&program, text).expect("lowers");
+    let keys: Vec<&str> = netlist.inputs.iter().map(|i| i.key.as_str()).collect();
+    assert_eq!(
+        keys,
+        [
+            "is_grabbing",
+            "at_bar_center",
+            "facing_bar",
+            "on_bar_midline",
+            "facing_midline_zone"
+        ]
+    );
+    let channels: Vec<&str> = netlist.channels.iter().map(|c| c.key.as_str()).collect();
+    assert_eq!(channels, ["grab", "move", "rotate"]);
+    let tree = Tree::new(&program, &netlist).expect("tree");
+    let ring = frames::frames(&netlist, RING, frames::SEED);
+    let frame = |i: usize| black_box(&ring[(i % RING) * 5..][..5]);
+    for mode in [Mode::Crisp, Mode::Fuzzy] {
+        let options = EvalOptions {
+            mode,
+            ..EvalOptions::default()
+        };
+        // The native fn computes what the netlist computes.
+        let mut fast = FastEvaluator::new(&netlist, options);
+        for i in 0..RING {
+            fast.eval(frame(i));
+            let want = match mode {
+                Mode::Crisp => support::native_crisp(frame(i), 1.0),
+                Mode::Fuzzy => support::native_fuzzy_min(frame(i)),
+            };
+            assert_eq!(fast.commands(), want, "{mode:?} frame {i}");
+        }
+        let native = match mode {
+            Mode::Crisp => measure(|i| {
+                black_box(support::native_crisp(frame(i), 1.0));
+            }),
+            Mode::Fuzzy => measure(|i| {
+                black_box(support::native_fuzzy_min(frame(i)));
+            }),
+        };
+        let net = measure(|i| {
+            fast.eval(frame(i));
+            black_box(fast.commands());
+        });
+        let mut interp = Interpreter::new(&tree, options);
+        let int = measure(|i| {
+            interp.eval(frame(i));
+            black_box(interp.commands());
+        });
+        println!(
+            "| {mode:?} | {} | {} | {:.1}× | {} | {:.1}× |",
+            fmt_ns(native),
+            fmt_ns(net),
+            net / native,
+            fmt_ns(int),
+            int / native
+        );
+    }
+}
+
+fn main() {
+    // `cargo bench` passes `--bench`; `cargo test --benches` would too, with
+    // no wish to wait: run only under `cargo bench`.
+    if !std::env::args().any(|a| a == "--bench") {
+        return;
+    }
+    let max: usize = std::env::var("TRC_BENCH_MAX_RULES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(100_000);
+    bar_grab_table();
+    for (mode, tnorm) in [
+        (Mode::Crisp, TNorm::Min),
+        (Mode::Fuzzy, TNorm::Min),
+        (Mode::Fuzzy, TNorm::Product),
+    ] {
+        let options = EvalOptions {
+            mode,
+            tnorm,
+            ..EvalOptions::default()
+        };
+        let mut rows = Vec::new();
+        for nested in [false, true] {
+            for &n in support::SIZES.iter().filter(|&&n| n <= max) {
+                let text = support::program(n, nested);
+                let name = format!("{} {n}", if nested { "nested" } else { "flat" });
+                rows.push(engines(name, &text, n, options));
+            }
+        }
+        let text = support::BAR_GRAB;
+        rows.insert(0, engines("bar_grab.tr".into(), text, 6, options));
+        print_rows(&format!("Ticks, {mode:?} ({tnorm:?})"), &rows);
+    }
+    compile_table(max);
+}
