@@ -290,7 +290,7 @@ fn frame_case(seed: u64) -> Result<(), TestCaseError> {
     let text = mutated(&mut rng, &seeds);
     NETLIST.with(|netlist| {
         let mut values = vec![0.0; netlist.inputs.len()];
-        match trc_netlist::frame::read_frame(netlist, &text, &mut values) {
+        match trc_netlist::json_frame::read_frame(netlist, &text, &mut values) {
             Err(d) => located(&text, &[*d]),
             Ok(()) => {
                 for (v, input) in values.iter().zip(&netlist.inputs) {

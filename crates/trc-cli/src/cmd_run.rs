@@ -82,5 +82,6 @@ fn located_binding_errors(
     let file = trc_syntax::parse(&text).ok()?;
     let uses = trc_check::world::Uses::of(&file);
     let errors = trc_check::world::check(netlist, &trc_runner::Botworld(world.clone()), &uses);
-    (!errors.is_empty()).then(|| Failure::located(args.program.display().to_string(), &text, errors))
+    (!errors.is_empty())
+        .then(|| Failure::located(args.program.display().to_string(), &text, errors))
 }
