@@ -447,6 +447,7 @@ impl<'n> FastEvaluator<'n> {
                 }
             }
         }
+        schedule(&mut full, &netlist.nodes);
         let lazy_wanted = match strategy {
             // Below a few dozen gates the walk's bookkeeping costs more than
             // the gates it skips (measured on bar_grab.tr).
@@ -623,6 +624,23 @@ impl<'n> FastEvaluator<'n> {
     pub fn goal(&self) -> f64 {
         self.values[self.netlist.goal as usize]
     }
+}
+
+/// Orders the tape by (depth, operation): gates of one depth never read
+/// each other, so within a depth they may run in any order, and running all
+/// gates of one kind together lets the branch predictor follow the dispatch
+/// (a tape in creation order switches operation almost every gate). Depth
+/// 0 is the leaves; a gate is one deeper than its deepest operand.
+fn schedule(tape: &mut [Instr], nodes: &[Node]) {
+    let mut depth = vec![0u32; nodes.len()];
+    for (i, node) in nodes.iter().enumerate() {
+        depth[i] = node
+            .operands()
+            .map(|op| depth[op as usize] + 1)
+            .max()
+            .unwrap_or(0);
+    }
+    tape.sort_by_key(|ins| (depth[ins.dst as usize], ins.op as u8));
 }
 
 /// Builds the lazy plan, or `None` when the netlist is not in the EISA shape

@@ -13,6 +13,11 @@
 
 use std::collections::HashMap;
 
+// Lowering hashes every gate it creates; FxHash is several times faster than
+// the default SipHash here, and nothing hashed is chosen by an attacker who
+// could profit from collisions (a program can only slow its own compile).
+use rustc_hash::FxHashMap;
+
 use trc_diagnostics::{Diagnostic, Span};
 use trc_syntax::ast::*;
 
@@ -101,15 +106,15 @@ struct Builder<'a> {
     program: &'a Program<'a>,
     text: &'a str,
     nodes: Vec<Node>,
-    interned: HashMap<Key, NodeId>,
+    interned: FxHashMap<Key, NodeId>,
     inputs: Vec<Input>,
-    input_index: HashMap<String, InputId>,
+    input_index: FxHashMap<String, InputId>,
     channels: Vec<Channel>,
-    channel_index: HashMap<String, ChannelId>,
+    channel_index: FxHashMap<String, ChannelId>,
     instances: Vec<Instance>,
     blocks: Vec<EisaBlock>,
     actions: Vec<ActionOutput>,
-    pred_memo: HashMap<(&'a str, Vec<MemoArg>), NodeId>,
+    pred_memo: FxHashMap<(&'a str, Vec<MemoArg>), NodeId>,
     zero: NodeId,
     one: NodeId,
 }
@@ -120,15 +125,15 @@ pub fn lower(program: &Program<'_>, text: &str) -> Result<Netlist, Vec<Diagnosti
         program,
         text,
         nodes: Vec::new(),
-        interned: HashMap::new(),
+        interned: FxHashMap::default(),
         inputs: Vec::new(),
-        input_index: HashMap::new(),
+        input_index: FxHashMap::default(),
         channels: Vec::new(),
-        channel_index: HashMap::new(),
+        channel_index: FxHashMap::default(),
         instances: Vec::new(),
         blocks: Vec::new(),
         actions: Vec::new(),
-        pred_memo: HashMap::new(),
+        pred_memo: FxHashMap::default(),
         zero: 0,
         one: 0,
     };

@@ -18,7 +18,7 @@ pub use world::{Botworld, Kind, StateValue, World, WorldChannel};
 
 use trc_diagnostics::{nearest_names, quote_list};
 use trc_netlist::ir::{InputKind, Netlist};
-use trc_netlist::{EvalOptions, Evaluator, Mode};
+use trc_netlist::{EvalOptions, FastEvaluator, Mode};
 
 /// Why a netlist cannot run in a world.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -71,7 +71,7 @@ pub fn round9(x: f64) -> f64 {
 /// A netlist bound to a world, with its buffers.
 pub struct Runner<'n, W: World> {
     world: W,
-    evaluator: Evaluator<'n>,
+    evaluator: FastEvaluator<'n>,
     percepts: Vec<W::Percept>,
     inputs: Vec<f64>,
     /// Netlist channel -> world channel.
@@ -159,7 +159,7 @@ impl<'n, W: World> Runner<'n, W> {
         let state = vec![StateValue::Null; world.state_fields().len()];
         let labels = world.labels();
         Ok(Runner {
-            evaluator: Evaluator::new(netlist, options),
+            evaluator: FastEvaluator::new(netlist, options),
             inputs: vec![0.0; percepts.len()],
             percepts,
             routes,
@@ -185,7 +185,7 @@ impl<'n, W: World> Runner<'n, W> {
     }
 
     /// The evaluator, holding the last tick's activations.
-    pub fn evaluator(&self) -> &Evaluator<'n> {
+    pub fn evaluator(&self) -> &FastEvaluator<'n> {
         &self.evaluator
     }
 

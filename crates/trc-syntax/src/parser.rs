@@ -82,11 +82,27 @@ fn span(pair: &Pair<'_, Rule>) -> Span {
     s.start()..s.start() + pair.as_str().trim_end().len()
 }
 
-fn ident(pair: Pair<'_, Rule>) -> Ident {
-    Ident {
-        span: span(&pair),
-        name: pair.as_str().to_string(),
+/// A name. Keywords are rejected here rather than by a negative lookahead
+/// in the grammar's `name` rule: where a keyword is meant (`true`, `not`,
+/// `nil`, ...) the grammar tries the keyword first, so a keyword only reaches
+/// `name` when it is misused, and the lookahead would cost eleven string
+/// comparisons on every name of every program.
+fn ident(pair: Pair<'_, Rule>) -> Result<Ident, Diagnostic> {
+    let text = pair.as_str();
+    if KEYWORDS.contains(&text) {
+        return Err(
+            Diagnostic::error(format!("expected a name, found `{text}`"))
+                .with_code("E0001")
+                .with_primary(span(&pair), "a keyword")
+                .with_help(format!(
+                    "`{text}` is a keyword and cannot be used as a name"
+                )),
+        );
     }
+    Ok(Ident {
+        span: span(&pair),
+        name: text.to_string(),
+    })
 }
 
 /// Punctuation and keywords are named rules (for error messages); the tree
@@ -111,7 +127,7 @@ fn children(pair: Pair<'_, Rule>) -> impl Iterator<Item = Pair<'_, Rule>> {
     pair.into_inner().filter(|p| !is_punct(p.as_rule()))
 }
 
-fn params(pair: Pair<'_, Rule>) -> Vec<Ident> {
+fn params(pair: Pair<'_, Rule>) -> Result<Vec<Ident>, Diagnostic> {
     children(pair).map(ident).collect()
 }
 
@@ -122,8 +138,8 @@ fn pred_def(pair: Pair<'_, Rule>) -> Result<PredDef, Diagnostic> {
     let mut body = None;
     for p in children(pair) {
         match p.as_rule() {
-            Rule::name => name = Some(ident(p)),
-            Rule::params => ps = params(p),
+            Rule::name => name = Some(ident(p)?),
+            Rule::params => ps = params(p)?,
             Rule::cond => body = Some(cond(p)?),
             other => unreachable!("grammar: unexpected {other:?} in pred"),
         }
@@ -145,8 +161,8 @@ fn seq_def(pair: Pair<'_, Rule>) -> Result<SeqDef, Diagnostic> {
     for p in children(pair) {
         match p.as_rule() {
             Rule::kw_main => main = Some(span(&p)),
-            Rule::name => name = Some(ident(p)),
-            Rule::params => ps = params(p),
+            Rule::name => name = Some(ident(p)?),
+            Rule::params => ps = params(p)?,
             Rule::tr_rule => rules.push(rule(p)?),
             other => unreachable!("grammar: unexpected {other:?} in seq"),
         }
@@ -190,7 +206,7 @@ fn rule(pair: Pair<'_, Rule>) -> Result<crate::ast::Rule, Diagnostic> {
 fn action(pair: Pair<'_, Rule>) -> Result<Action, Diagnostic> {
     let sp = span(&pair);
     let mut it = children(pair);
-    let name = ident(it.next().expect("grammar: action has a name"));
+    let name = ident(it.next().expect("grammar: action has a name"))?;
     let args = match it.next() {
         Some(a) => args(a)?,
         None => Vec::new(),
@@ -209,7 +225,7 @@ fn args(pair: Pair<'_, Rule>) -> Result<Vec<Arg>, Diagnostic> {
 fn arg(pair: Pair<'_, Rule>) -> Result<Arg, Diagnostic> {
     match pair.as_rule() {
         Rule::number => Ok(Arg::Number(number(&pair)?, span(&pair))),
-        Rule::name => Ok(Arg::Name(ident(pair))),
+        Rule::name => Ok(Arg::Name(ident(pair)?)),
         other => unreachable!("grammar: unexpected {other:?} as argument"),
     }
 }
@@ -309,20 +325,6 @@ fn atom(pair: Pair<'_, Rule>) -> Result<Cond, Diagnostic> {
         }
         Rule::kw_true => CondKind::True,
         Rule::kw_false => CondKind::False,
-        Rule::constant => {
-            let n = pair.into_inner().next().expect("grammar: constant");
-            let v = number(&n)?;
-            if !(0.0..=1.0).contains(&v) {
-                return Err(Diagnostic::error(format!(
-                    "fuzzy constant {} is outside [0, 1]",
-                    n.as_str()
-                ))
-                .with_code("E0004")
-                .with_primary(sp, "a truth value must be between 0 and 1")
-                .with_help("to compare a number, write a comparison such as `x < 3`"));
-            }
-            CondKind::Constant(v)
-        }
         Rule::membership => {
             let mut it = children(pair);
             let kind = match it.next().expect("grammar: mf name").as_str() {
@@ -350,23 +352,42 @@ fn atom(pair: Pair<'_, Rule>) -> Result<Cond, Diagnostic> {
                 params,
             }
         }
-        Rule::comparison => {
+        Rule::operand => {
+            let text = pair.as_str().trim_end().to_string();
             let mut it = children(pair);
-            let value = value(it.next().expect("grammar: comparison value"))?;
-            let op = match it.next().expect("grammar: cmp op").as_str() {
-                "<" => CmpOp::Lt,
-                "<=" => CmpOp::Le,
-                ">" => CmpOp::Gt,
-                _ => CmpOp::Ge,
-            };
-            let threshold = arg(it.next().expect("grammar: threshold"))?;
-            CondKind::Compare {
-                value,
-                op,
-                threshold,
+            let value = value(it.next().expect("grammar: operand value"))?;
+            match it.next() {
+                Some(op) => {
+                    let op = match op.as_str() {
+                        "<" => CmpOp::Lt,
+                        "<=" => CmpOp::Le,
+                        ">" => CmpOp::Gt,
+                        _ => CmpOp::Ge,
+                    };
+                    let threshold = arg(it.next().expect("grammar: threshold"))?;
+                    CondKind::Compare {
+                        value,
+                        op,
+                        threshold,
+                    }
+                }
+                None => match value {
+                    Value::Call(call) => CondKind::Call(call),
+                    Value::Number(v, _) => {
+                        if !(0.0..=1.0).contains(&v) {
+                            return Err(Diagnostic::error(format!(
+                                "fuzzy constant {} is outside [0, 1]",
+                                text
+                            ))
+                            .with_code("E0004")
+                            .with_primary(sp, "a truth value must be between 0 and 1")
+                            .with_help("to compare a number, write a comparison such as `x < 3`"));
+                        }
+                        CondKind::Constant(v)
+                    }
+                },
             }
         }
-        Rule::call => CondKind::Call(call(pair)?),
         other => unreachable!("grammar: unexpected atom {other:?}"),
     };
     Ok(Cond { kind, span: sp })
@@ -393,7 +414,7 @@ fn value(pair: Pair<'_, Rule>) -> Result<Value, Diagnostic> {
 fn call(pair: Pair<'_, Rule>) -> Result<Call, Diagnostic> {
     let sp = span(&pair);
     let mut it = children(pair);
-    let name = ident(it.next().expect("grammar: call name"));
+    let name = ident(it.next().expect("grammar: call name"))?;
     let args = match it.next() {
         Some(a) => args(a)?,
         None => Vec::new(),
@@ -514,7 +535,8 @@ fn describe(r: Rule) -> Option<&'static str> {
         Rule::cmp_op => "a comparison",
         Rule::action | Rule::actions | Rule::kw_nil => "an action",
         Rule::name | Rule::call => "a name",
-        Rule::number | Rule::value | Rule::constant => "a number",
+        Rule::number | Rule::value => "a number",
+        Rule::operand => "a condition",
         Rule::params | Rule::args => "`(`",
         Rule::EOI => "end of file",
         Rule::file => "an item (`pred`, `seq` or `main seq`)",
@@ -553,7 +575,13 @@ fn hint(text: &str, pos: usize, positives: &[Rule]) -> Option<String> {
             "`{word}` is a keyword and cannot be used as a name"
         ));
     }
-    if has(Rule::semi) && has(Rule::comma) {
+    // The statement being parsed: from the last `;` or `{` to the error.
+    let statement = text[..pos].rsplit([';', '{']).next().unwrap_or("");
+    let in_rule = statement.contains("->");
+    if has(Rule::semi) && in_rule && statement.trim_end().ends_with("nil") {
+        return Some("`nil` is the whole action: it cannot be combined with others".into());
+    }
+    if has(Rule::semi) && (has(Rule::comma) || in_rule) {
         return Some("expected `;` after the rule's action".into());
     }
     if has(Rule::arrow) {
