@@ -357,3 +357,27 @@ fn a_ten_megabyte_program_compiles() {
     let out = trc(&["eval", &program], "");
     assert_eq!(out.code, 0, "{}", out.stderr);
 }
+
+/// A percept read both as a truth value and as a number is one truth input.
+#[test]
+fn a_percept_may_be_both_a_truth_value_and_a_number() {
+    let dir = temp_dir("mixed");
+    let program = write_program(
+        &dir,
+        "mixed.tr",
+        "seq s { x & x < 0.5 -> move; true -> rotate; }\n",
+    );
+    let out = trc(
+        &["eval", &program, "--mode", "fuzzy"],
+        "{\"x\":0.25}\n{\"x\":0.75}\n",
+    );
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    let lines = parse_lines(&out.stdout);
+    assert_eq!(
+        lines[0]["active"],
+        serde_json::json!({"s.1": 0.25, "s.2": 0.75})
+    );
+    assert_eq!(lines[1]["active"], serde_json::json!({"s.2": 1.0}));
+    let out = trc(&["eval", &program], "{\"x\":3}\n");
+    assert_eq!(out.code, 1, "a truth input must be in [0, 1]");
+}

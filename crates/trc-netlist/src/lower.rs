@@ -237,34 +237,17 @@ impl<'a> Builder<'a> {
         }
     }
 
-    fn input(
-        &mut self,
-        name: &str,
-        args: Vec<ArgValue>,
-        kind: InputKind,
-        span: &Span,
-    ) -> Res<InputId> {
+    /// The input for a percept. One percept may be read both as a truth
+    /// value and as a number (`x & x < 0.5`: the contract forbids neither);
+    /// it is then a truth input, since a truth value is also a number and
+    /// frames must give it in [0, 1].
+    fn input(&mut self, name: &str, args: Vec<ArgValue>, kind: InputKind) -> InputId {
         let k = key(name, &args);
         if let Some(&id) = self.input_index.get(&k) {
-            let have = self.inputs[id as usize].kind;
-            if have != kind {
-                let (as_now, before) = match kind {
-                    InputKind::Number => ("a number", "a truth value"),
-                    InputKind::Truth => ("a truth value", "a number"),
-                };
-                return Err(Box::new(
-                    Diagnostic::error(format!(
-                        "percept `{k}` is used as {as_now} here and as {before} elsewhere"
-                    ))
-                    .with_code("E0116")
-                    .with_primary(span.clone(), format!("used as {as_now}"))
-                    .with_help(
-                        "a percept is either a truth value in [0, 1] or a number; \
-                         wrap a number in a membership function such as `up(x, 0, 1)`",
-                    ),
-                ));
+            if kind == InputKind::Truth {
+                self.inputs[id as usize].kind = InputKind::Truth;
             }
-            return Ok(id);
+            return id;
         }
         let id = self.inputs.len() as InputId;
         self.inputs.push(Input {
@@ -274,7 +257,7 @@ impl<'a> Builder<'a> {
             kind,
         });
         self.input_index.insert(k, id);
-        Ok(id)
+        id
     }
 
     fn channel(&mut self, k: String) -> ChannelId {
@@ -680,7 +663,7 @@ impl<'a> Builder<'a> {
             return Ok(id);
         }
         let values: Vec<ArgValue> = args.into_iter().map(|b| b.value).collect();
-        let input = self.input(&name, values, InputKind::Truth, &call.span)?;
+        let input = self.input(&name, values, InputKind::Truth);
         Ok(self.mk(Node::Percept(input)))
     }
 
@@ -709,12 +692,7 @@ impl<'a> Builder<'a> {
                         env,
                     ));
                 }
-                Ok(Operand::Input(self.input(
-                    &name,
-                    args,
-                    InputKind::Number,
-                    &call.span,
-                )?))
+                Ok(Operand::Input(self.input(&name, args, InputKind::Number)))
             }
         }
     }
