@@ -44,9 +44,22 @@ pub fn read_frame(
             ));
         }
     };
+    // Keys with arguments are also matched in canonical form, so that a
+    // frame may write `near(a, 2.0)` for the netlist's `near(a,2)`.
+    let canonical: Vec<(String, &Value)> = frame
+        .iter()
+        .filter(|(k, _)| k.contains('('))
+        .map(|(k, v)| (canonical_key(k), v))
+        .collect();
     for (input, slot) in netlist.inputs.iter().zip(values.iter_mut()) {
         let key_span = find_key(text, &input.key);
-        let Some(value) = frame.get(&input.key) else {
+        let found = frame.get(&input.key).or_else(|| {
+            canonical
+                .iter()
+                .find(|(k, _)| *k == input.key)
+                .map(|(_, v)| *v)
+        });
+        let Some(value) = found else {
             return Err(Box::new(
                 Diagnostic::error(format!(
                     "percept `{}` is missing from this frame",
@@ -96,8 +109,48 @@ pub fn read_frame(
     Ok(())
 }
 
+/// A percept key as the netlist writes it: no spaces, and numbers in the
+/// shortest form that reads back (`near(a, 2.0)` -> `near(a,2)`).
+pub fn canonical_key(k: &str) -> String {
+    let Some(open) = k.find('(') else {
+        return k.trim().to_string();
+    };
+    let name = k[..open].trim();
+    let inner = k[open + 1..].trim_end().trim_end_matches(')');
+    let args: Vec<String> = inner
+        .split(',')
+        .map(|a| {
+            let a = a.trim();
+            match a.parse::<f64>() {
+                Ok(v)
+                    if v.is_finite() && a.starts_with(|c: char| c == '-' || c.is_ascii_digit()) =>
+                {
+                    format!("{v}")
+                }
+                _ => a.to_string(),
+            }
+        })
+        .collect();
+    format!("{name}({})", args.join(","))
+}
+
 /// The span of `"key"` in a frame's text, for pointing at a bad value.
 fn find_key(text: &str, key: &str) -> Option<std::ops::Range<usize>> {
     let quoted = format!("\"{key}\"");
     text.find(&quoted).map(|i| i..i + quoted.len())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::canonical_key;
+
+    #[test]
+    fn keys_with_arguments_are_canonical() {
+        assert_eq!(canonical_key("near(a, 2.0)"), "near(a,2)");
+        assert_eq!(canonical_key("near( a ,2)"), "near(a,2)");
+        assert_eq!(canonical_key("near(a,0.50)"), "near(a,0.5)");
+        assert_eq!(canonical_key("facing_bar(b)"), "facing_bar(b)");
+        assert_eq!(canonical_key("is_grabbing"), "is_grabbing");
+        assert_eq!(canonical_key("f(-1.0,x2)"), "f(-1,x2)");
+    }
 }
