@@ -169,6 +169,46 @@ fn figure_3a_rules_fire_bottom_up() {
     assert_eq!(seq, expected, "{seq:?}");
 }
 
+/// The collapsed sequence of active `grab_bar` rule numbers of a crisp run.
+fn crisp_sequence(netlist: &Netlist, world: World) -> Vec<u32> {
+    let mut runner = Runner::new(netlist, Botworld(world), options(Mode::Crisp)).unwrap();
+    let mut seq = Vec::new();
+    loop {
+        let tick = runner.step();
+        let active: Vec<_> = runner.evaluator().active().collect();
+        assert_eq!(active.len(), 1);
+        let n: u32 = active[0].0.id.rsplit('.').next().unwrap().parse().unwrap();
+        if seq.last() != Some(&n) {
+            seq.push(n);
+        }
+        if tick.goal {
+            return seq;
+        }
+        assert!(runner.ticks() < 5000, "no goal: {seq:?}");
+    }
+}
+
+/// Figure 3a from a start that faces exactly away from the zone (its
+/// nearest point is straight behind the bot): rotate half a turn, move to
+/// the midline, rotate to the bar, move, grab.
+#[test]
+fn figure_3a_from_a_start_facing_away_from_the_zone() {
+    let netlist = program("bar_grab.tr");
+    let mut world = open_world();
+    let position = DVec2::new(9.16, 6.4);
+    let (near, far) = world.midline_zone(0).expect("the bar has a zone");
+    // The zone point nearest the bot.
+    let along = (far - near).normalize();
+    let t = (position - near)
+        .dot(along)
+        .clamp(0.0, (far - near).length());
+    let nearest = near + along * t;
+    let toward = nearest - position;
+    let heading = toward.y.atan2(toward.x) + std::f64::consts::PI;
+    world.set_bot_pose(position, heading).unwrap();
+    assert_eq!(crisp_sequence(&netlist, world), vec![6, 5, 4, 3, 2, 1]);
+}
+
 #[test]
 fn physics_invariants_and_crisp_single_rule_over_random_starts() {
     let netlist = program("bar_grab.tr");
