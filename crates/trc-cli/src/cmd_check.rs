@@ -6,7 +6,7 @@ use trc_diagnostics::{Diagnostic, Severity};
 use trc_netlist::Netlist;
 
 use crate::cli::CheckArgs;
-use crate::program::{is_netlist, read_text};
+use crate::program::{is_netlist, parse_source, read_text, resolve_and_lower};
 use crate::report::{Source, emit};
 use crate::{CmdResult, Failure};
 
@@ -74,11 +74,8 @@ pub fn run(args: &CheckArgs) -> CmdResult {
         }
         (netlist, found, None)
     } else {
-        let file = trc_syntax::parse(&text).map_err(|d| Failure::located(&name, &text, vec![d]))?;
-        let program = trc_netlist::resolve::resolve(&file, args.entry.as_deref())
-            .map_err(|d| Failure::located(&name, &text, d))?;
-        let netlist = trc_netlist::lower::lower(&program, &text)
-            .map_err(|d| Failure::located(&name, &text, d))?;
+        let file = parse_source(&name, &text)?;
+        let (program, netlist) = resolve_and_lower(&name, &text, &file, args.entry.as_deref())?;
         let found = warnings(&program, &netlist, args.cut);
         let uses = trc_check::world::Uses::of(&file);
         (netlist, found, Some(uses))

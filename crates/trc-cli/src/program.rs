@@ -62,6 +62,26 @@ pub fn load(path: &Path, entry: Option<&str>) -> Result<Netlist, Failure> {
     trc_netlist::compile(&text, entry).map_err(|diags| Failure::located(name, &text, diags))
 }
 
+/// Parses `.tr` source, with a located failure.
+pub fn parse_source(name: &str, text: &str) -> Result<trc_syntax::File, Failure> {
+    trc_syntax::parse(text).map_err(|d| Failure::located(name, text, vec![d]))
+}
+
+/// Resolves and lowers a parsed program, keeping the resolved view (which
+/// `trc check`'s lints need) beside the netlist.
+pub fn resolve_and_lower<'a>(
+    name: &str,
+    text: &str,
+    file: &'a trc_syntax::File,
+    entry: Option<&str>,
+) -> Result<(trc_netlist::resolve::Program<'a>, Netlist), Failure> {
+    let program =
+        trc_netlist::resolve::resolve(file, entry).map_err(|d| Failure::located(name, text, d))?;
+    let netlist =
+        trc_netlist::lower::lower(&program, text).map_err(|d| Failure::located(name, text, d))?;
+    Ok((program, netlist))
+}
+
 /// Like [`load`], and for a `.tr` source also prints `trc check`'s warnings
 /// (crisp threshold `cut`) to stderr unless `quiet`.
 pub fn load_and_warn(
@@ -78,11 +98,8 @@ pub fn load_and_warn(
         return load(path, entry);
     }
     let name = path.display().to_string();
-    let file = trc_syntax::parse(&text).map_err(|d| Failure::located(&name, &text, vec![d]))?;
-    let program = trc_netlist::resolve::resolve(&file, entry)
-        .map_err(|d| Failure::located(&name, &text, d))?;
-    let netlist = trc_netlist::lower::lower(&program, &text)
-        .map_err(|d| Failure::located(&name, &text, d))?;
+    let file = parse_source(&name, &text)?;
+    let (program, netlist) = resolve_and_lower(&name, &text, &file, entry)?;
     let warnings = crate::cmd_check::compile_warnings(&program, &netlist, cut);
     crate::report::emit(&crate::report::Source::at_line(name, &text, 1), &warnings);
     Ok(netlist)
