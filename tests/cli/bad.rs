@@ -21,6 +21,18 @@ fn check_located(file: &str, stderr: &str) {
     assert!(!stderr.contains("panicked"), "panic on {file}:\n{stderr}");
 }
 
+/// The exact output for one corpus file, as snapshot `KIND@STEM`.
+fn snapshot(kind: &str, path: &std::path::Path, output: &str) {
+    let name = path
+        .file_stem()
+        .expect("name")
+        .to_string_lossy()
+        .into_owned();
+    insta::with_settings!({ snapshot_suffix => name, prepend_module_to_snapshot => false }, {
+        insta::assert_snapshot!(kind, output);
+    });
+}
+
 #[test]
 fn bad_programs_give_located_errors() {
     insta::glob!("../bad", "*.tr", |path: &std::path::Path| {
@@ -29,14 +41,7 @@ fn bad_programs_give_located_errors() {
         assert_eq!(out.code, 1, "exit code for {file}:\n{}", out.stderr);
         assert!(out.stdout.is_empty(), "nothing half-written for {file}");
         check_located(&file, &out.stderr);
-        let name = path
-            .file_stem()
-            .expect("name")
-            .to_string_lossy()
-            .into_owned();
-        insta::with_settings!({ snapshot_suffix => name, prepend_module_to_snapshot => false }, {
-            insta::assert_snapshot!("bad_program", out.stderr);
-        });
+        snapshot("bad_program", path, &out.stderr);
     });
 }
 
@@ -55,14 +60,11 @@ fn bad_frames_give_located_errors() {
             good_lines,
             "answered lines for {file}"
         );
-        let name = path
-            .file_stem()
-            .expect("name")
-            .to_string_lossy()
-            .into_owned();
-        insta::with_settings!({ snapshot_suffix => name, prepend_module_to_snapshot => false }, {
-            insta::assert_snapshot!("bad_frames", format!("{}--- stderr\n{}", out.stdout, out.stderr));
-        });
+        snapshot(
+            "bad_frames",
+            path,
+            &format!("{}--- stderr\n{}", out.stdout, out.stderr),
+        );
     });
 }
 
@@ -84,14 +86,7 @@ fn bad_worlds_give_located_errors() {
         assert_eq!(out.code, 1, "exit code for {file}:\n{}", out.stderr);
         assert!(out.stdout.is_empty(), "no trace for a bad world: {file}");
         check_located(&file, &out.stderr);
-        let name = path
-            .file_stem()
-            .expect("name")
-            .to_string_lossy()
-            .into_owned();
-        insta::with_settings!({ snapshot_suffix => name, prepend_module_to_snapshot => false }, {
-            insta::assert_snapshot!("bad_world", out.stderr);
-        });
+        snapshot("bad_world", path, &out.stderr);
     });
 }
 
@@ -102,14 +97,7 @@ fn bad_netlists_give_located_errors() {
         let out = trc(&["eval", &file], "");
         assert_eq!(out.code, 1, "exit code for {file}:\n{}", out.stderr);
         check_located(&file, &out.stderr);
-        let name = path
-            .file_stem()
-            .expect("name")
-            .to_string_lossy()
-            .into_owned();
-        insta::with_settings!({ snapshot_suffix => name, prepend_module_to_snapshot => false }, {
-            insta::assert_snapshot!("bad_netlist", out.stderr);
-        });
+        snapshot("bad_netlist", path, &out.stderr);
     });
 }
 
