@@ -315,8 +315,17 @@ impl<'n> Circuit<'n> {
 
     /// After a satisfiable solve: the value of each of `inputs`.
     pub fn witness(&self, inputs: &[InputId]) -> Vec<(InputId, Witness)> {
-        let model = self.solver.model().unwrap_or_default();
-        let truth_of = |l: Lit| model.contains(&l);
+        // The model lists every variable once; index it so each lookup is O(1).
+        let mut positive = Vec::new();
+        for l in self.solver.model().unwrap_or_default() {
+            let i = l.var().index();
+            if i >= positive.len() {
+                positive.resize(i + 1, false);
+            }
+            positive[i] = l.is_positive();
+        }
+        let truth_of =
+            |l: Lit| positive.get(l.var().index()).copied().unwrap_or(false) == l.is_positive();
         inputs
             .iter()
             .map(|&i| {

@@ -9,10 +9,10 @@ use std::time::Instant;
 
 use clap::{Args, ValueEnum};
 use trc_netlist::interp::{Interpreter, NaiveCircuit, Tree};
-use trc_netlist::{EvalOptions, FastEvaluator, Mode, Netlist, frames, resolve};
+use trc_netlist::{EvalOptions, FastEvaluator, Mode, Netlist, frames};
 
 use crate::cli::EvalArgs;
-use crate::program::{is_netlist, load, read_text};
+use crate::program::{is_netlist, load_text, parse_source, read_text, resolve_and_lower};
 use crate::{CmdResult, Failure};
 
 /// Frames in the ring the ticks cycle through.
@@ -67,47 +67,61 @@ pub fn run(args: &BenchArgs) -> CmdResult {
             "error: --ticks must be at least 1\n  = help: the default is 100000",
         ));
     }
-    let netlist = load(&args.program, args.entry.as_deref())?;
+    let text = read_text(&args.program)?;
+    let name = args.program.display().to_string();
+    let source = !is_netlist(&args.program, &text);
+    if args.engine != Engine::Netlist && !source {
+        return Err(Failure::message(format!(
+            "error: the `{}` engine needs the `.tr` source, and `{name}` is a netlist\n  \
+             = help: pass the program's `.tr` file, or use `--engine netlist`",
+            args.engine.name(),
+        )));
+    }
+    // The interpreter and the naive circuit walk the program itself, so a
+    // source is parsed once and kept beside its netlist.
+    let file = if source {
+        Some(parse_source(&name, &text)?)
+    } else {
+        None
+    };
+    let (program, netlist) = match &file {
+        Some(file) => {
+            let (program, netlist) = resolve_and_lower(&name, &text, file, args.entry.as_deref())?;
+            (Some(program), netlist)
+        }
+        None => (
+            None,
+            load_text(&args.program, &text, args.entry.as_deref())?,
+        ),
+    };
     let ring = frames::frames(&netlist, RING, frames::SEED);
-    let nanos = match args.engine {
-        Engine::Netlist => {
+    let width = netlist.inputs.len();
+    let nanos = match (args.engine, &program) {
+        (Engine::Netlist, _) => {
             let mut e = FastEvaluator::new(&netlist, options);
-            time(args.ticks, &ring, netlist.inputs.len(), |f| {
+            time(args.ticks, &ring, width, |f| {
                 e.eval(f);
                 e.commands()[..].first().copied().unwrap_or(0.0) + e.goal()
             })
         }
-        Engine::Interp | Engine::Naive => {
-            let text = read_text(&args.program)?;
-            if is_netlist(&args.program, &text) {
-                return Err(Failure::message(format!(
-                    "error: the `{}` engine needs the `.tr` source, and `{}` is a netlist\n  \
-                     = help: pass the program's `.tr` file, or use `--engine netlist`",
-                    args.engine.name(),
-                    args.program.display()
-                )));
-            }
-            // `load` compiled this text already, so it parses and resolves.
-            let file = trc_syntax::parse(&text)
-                .map_err(|_| Failure::message("error: the program no longer parses"))?;
-            let program = resolve::resolve(&file, args.entry.as_deref())
-                .map_err(|_| Failure::message("error: the program no longer resolves"))?;
-            let tree = Tree::new(&program, &netlist)
+        (engine, Some(program)) => {
+            let tree = Tree::new(program, &netlist)
                 .map_err(|e| Failure::message(format!("error: {e}")))?;
-            if args.engine == Engine::Interp {
+            if engine == Engine::Interp {
                 let mut e = Interpreter::new(&tree, options);
-                time(args.ticks, &ring, netlist.inputs.len(), |f| {
+                time(args.ticks, &ring, width, |f| {
                     e.eval(f);
                     e.commands().first().copied().unwrap_or(0.0)
                 })
             } else {
                 let mut e = NaiveCircuit::new(&tree, options);
-                time(args.ticks, &ring, netlist.inputs.len(), |f| {
+                time(args.ticks, &ring, width, |f| {
                     e.eval(f);
                     e.commands().first().copied().unwrap_or(0.0)
                 })
             }
         }
+        (_, None) => unreachable!("a netlist file was refused above for this engine"),
     };
     println!("{}", report(args, &netlist, &options, nanos));
     Ok(ExitCode::SUCCESS)

@@ -65,7 +65,7 @@ pub fn run(args: &CheckArgs) -> CmdResult {
     let name = args.program.display().to_string();
     let text = read_text(&args.program)?;
     let (netlist, mut found, source) = if is_netlist(&args.program, &text) {
-        let netlist = crate::program::load(&args.program, args.entry.as_deref())?;
+        let netlist = crate::program::load_text(&args.program, &text, args.entry.as_deref())?;
         // A netlist has no source to point into: the logic checks only,
         // reported without code frames.
         let mut found = trc_check::analyse(&netlist, args.cut);

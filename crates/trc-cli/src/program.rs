@@ -38,15 +38,20 @@ pub fn is_netlist(path: &Path, text: &str) -> bool {
 /// Compiles or reads the program at `path`.
 pub fn load(path: &Path, entry: Option<&str>) -> Result<Netlist, Failure> {
     let text = read_text(path)?;
+    load_text(path, &text, entry)
+}
+
+/// Compiles or reads `text`, the contents of the program at `path`.
+pub fn load_text(path: &Path, text: &str, entry: Option<&str>) -> Result<Netlist, Failure> {
     let name = path.display().to_string();
-    if is_netlist(path, &text) {
-        let netlist = Netlist::from_text(&text).map_err(|e| {
-            let at = offset_of(&text, e.line.max(1), e.column.max(1));
+    if is_netlist(path, text) {
+        let netlist = Netlist::from_text(text).map_err(|e| {
+            let at = offset_of(text, e.line.max(1), e.column.max(1));
             let d = Diagnostic::error(format!("not a valid netlist: {}", e.message))
                 .with_code("E0007")
                 .with_primary(at..at, "here")
                 .with_help("netlists are written by `trc compile`; recompile the `.tr` program");
-            Failure::located(name.clone(), &text, vec![d])
+            Failure::located(name.clone(), text, vec![d])
         })?;
         if let Some(entry) = entry
             && entry != netlist.entry
@@ -59,7 +64,7 @@ pub fn load(path: &Path, entry: Option<&str>) -> Result<Netlist, Failure> {
         }
         return Ok(netlist);
     }
-    trc_netlist::compile(&text, entry).map_err(|diags| Failure::located(name, &text, diags))
+    trc_netlist::compile(text, entry).map_err(|diags| Failure::located(name, text, diags))
 }
 
 /// Parses `.tr` source, with a located failure.
@@ -90,12 +95,9 @@ pub fn load_and_warn(
     cut: f64,
     quiet: bool,
 ) -> Result<Netlist, Failure> {
-    if quiet {
-        return load(path, entry);
-    }
     let text = read_text(path)?;
-    if is_netlist(path, &text) {
-        return load(path, entry);
+    if quiet || is_netlist(path, &text) {
+        return load_text(path, &text, entry);
     }
     let name = path.display().to_string();
     let file = parse_source(&name, &text)?;

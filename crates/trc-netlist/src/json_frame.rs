@@ -45,16 +45,19 @@ pub fn read_frame(
         }
     };
     // Keys with arguments are also matched in canonical form, so that a
-    // frame may write `near(a, 2.0)` for the netlist's `near(a,2)`.
-    let canonical: Vec<(String, &Value)> = frame
-        .iter()
-        .filter(|(k, _)| k.contains('('))
-        .map(|(k, v)| (canonical_key(k), v))
-        .collect();
+    // frame may write `near(a, 2.0)` for the netlist's `near(a,2)`; the
+    // canonical table is built only when an exact lookup misses.
+    let mut canonical: Option<Vec<(String, &Value)>> = None;
     for (input, slot) in netlist.inputs.iter().zip(values.iter_mut()) {
-        let key_span = find_key(text, &input.key);
         let found = frame.get(&input.key).or_else(|| {
             canonical
+                .get_or_insert_with(|| {
+                    frame
+                        .iter()
+                        .filter(|(k, _)| k.contains('('))
+                        .map(|(k, v)| (canonical_key(k), v))
+                        .collect()
+                })
                 .iter()
                 .find(|(k, _)| *k == input.key)
                 .map(|(_, v)| *v)
@@ -97,7 +100,10 @@ pub fn read_frame(
             return Err(Box::new(
                 Diagnostic::error(format!("percept `{}` {problem}, found {value}", input.key))
                     .with_code("E0304")
-                    .with_primary(key_span.unwrap_or(0..text.len()), "this value")
+                    .with_primary(
+                        find_key(text, &input.key).unwrap_or(0..text.len()),
+                        "this value",
+                    )
                     .with_help(match input.kind {
                         InputKind::Truth => "truth values are numbers from 0 to 1, or true/false",
                         InputKind::Number => "numeric percepts are finite numbers",

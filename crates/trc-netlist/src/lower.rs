@@ -12,6 +12,7 @@
 //! bounded by [`MAX_DEPTH`].
 
 use std::collections::HashMap;
+use std::rc::Rc;
 
 // Lowering hashes every gate it creates; FxHash is several times faster than
 // the default SipHash here, and nothing hashed is chosen by an attacker who
@@ -94,7 +95,9 @@ fn key_of(node: &Node) -> Key {
 /// One instance being expanded: the sequence, its bindings, the next rule.
 struct Frame<'a> {
     seq: &'a SeqDef,
-    env: Env<'a>,
+    /// Shared, because every rule of the instance reads it while the
+    /// builder is borrowed mutably.
+    env: Rc<Env<'a>>,
     instance: u32,
     /// The caller's id and `/` (empty for the entry), plus the sequence's segment.
     id_stem: String,
@@ -313,7 +316,7 @@ impl<'a> Builder<'a> {
 
     fn expand(&mut self) -> Res<()> {
         let entry = self.program.entry;
-        let mut stack = vec![self.new_frame(entry, Env::default(), None, String::new())?];
+        let mut stack = vec![self.new_frame(entry, Env::default(), None, String::new())];
         while let Some(frame) = stack.last_mut() {
             let Some(rule) = frame.seq.rules.get(frame.next_rule) else {
                 stack.pop();
@@ -324,7 +327,7 @@ impl<'a> Builder<'a> {
             let enable = frame.enable;
             let instance = frame.instance;
             let id = format!("{}.{n}", frame.id_stem);
-            let env = frame.env.clone();
+            let env = Rc::clone(&frame.env);
 
             let k = self.cond(&rule.cond, &env, 0)?;
             let not_k = self.mk(Node::Not(k));
@@ -378,27 +381,22 @@ impl<'a> Builder<'a> {
                 frames.push((seq, child_env, block, stem));
             }
             for (seq, env, block, stem) in frames.into_iter().rev() {
-                let f = self.new_frame(seq, env, Some((block, activate)), stem)?;
+                let f = self.new_frame(seq, env, Some((block, activate)), stem);
                 stack.push(f);
             }
         }
         Ok(())
     }
 
+    /// Starts an instance. (The instance limit was checked, with the exact
+    /// count, before expansion began; see [`instance_count`].)
     fn new_frame(
         &mut self,
         seq: &'a SeqDef,
         env: Env<'a>,
         caller: Option<(BlockId, NodeId)>,
         stem: String,
-    ) -> Res<Frame<'a>> {
-        if self.instances.len() >= MAX_INSTANCES {
-            return Err(Box::new(limit_error(
-                "sub-sequence instances",
-                MAX_INSTANCES,
-                &seq.name.span,
-            )));
-        }
+    ) -> Frame<'a> {
         let instance = self.instances.len() as u32;
         let enable = caller.map_or(self.one, |(_, a)| a);
         let id_stem = if stem.is_empty() {
@@ -421,14 +419,14 @@ impl<'a> Builder<'a> {
             enable,
             blocks: Vec::new(),
         });
-        Ok(Frame {
+        Frame {
             seq,
-            env,
+            env: Rc::new(env),
             instance,
             id_stem,
             next_rule: 0,
             enable,
-        })
+        }
     }
 
     /// Records a rule's primitive outputs and returns its action text and the

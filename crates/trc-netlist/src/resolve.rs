@@ -326,9 +326,6 @@ impl<'a> Checker<'a, '_> {
                 }
             }
         }
-        for arg in &action.args {
-            self.arg(scope, arg);
-        }
     }
 
     fn name_of(&self, target: ItemRef<'a>) -> &'a str {
@@ -337,9 +334,6 @@ impl<'a> Checker<'a, '_> {
             ItemRef::Seq(s) => s.name.name.as_str(),
         }
     }
-
-    /// Arguments need no check: a name that is not a parameter is a literal name.
-    fn arg(&mut self, _scope: &Scope<'a, '_>, _arg: &Arg) {}
 
     /// A position that must hold a number: a literal or a parameter.
     fn number_arg(&mut self, scope: &Scope<'a, '_>, arg: &Arg, what: &str) {
@@ -448,9 +442,6 @@ impl<'a> Checker<'a, '_> {
                         });
                     }
                     None => {}
-                }
-                for arg in &call.args {
-                    self.arg(scope, arg);
                 }
             }
         }

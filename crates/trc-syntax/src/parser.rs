@@ -556,7 +556,6 @@ fn hint(text: &str, pos: usize, positives: &[Rule]) -> Option<String> {
     let has = |r: Rule| positives.contains(&r);
     let rest = &text[pos..];
     let prev = text[..pos].trim_end().chars().last();
-    let word = &rest[..found_len(text, pos)];
     if rest.starts_with('-')
         && !rest.starts_with("->")
         && prev.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_')
@@ -569,11 +568,6 @@ fn hint(text: &str, pos: usize, positives: &[Rule]) -> Option<String> {
     if (rest.starts_with('&') && prev == Some('&')) || (rest.starts_with('|') && prev == Some('|'))
     {
         return Some("write `&` (or `and`) and `|` (or `or`), not `&&` or `||`".into());
-    }
-    if has(Rule::name) && KEYWORDS.contains(&word) {
-        return Some(format!(
-            "`{word}` is a keyword and cannot be used as a name"
-        ));
     }
     // The statement being parsed: from the last `;` or `{` to the error.
     let statement = text[..pos].rsplit([';', '{']).next().unwrap_or("");
