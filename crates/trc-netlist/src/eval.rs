@@ -35,7 +35,16 @@ impl TNorm {
     #[inline]
     pub fn and(self, a: f64, b: f64) -> f64 {
         match self {
-            TNorm::Min => a.min(b),
+            // A plain comparison, not `f64::min`, whose NaN handling costs a
+            // longer dependency chain (values are never NaN here); written
+            // as the `a < b ? a : b` that is one `minsd`.
+            TNorm::Min => {
+                if a < b {
+                    a
+                } else {
+                    b
+                }
+            }
             TNorm::Product => a * b,
             TNorm::Lukasiewicz => {
                 if a == 1.0 {
@@ -43,7 +52,8 @@ impl TNorm {
                 } else if b == 1.0 {
                     a
                 } else {
-                    (a + b - 1.0).max(0.0)
+                    let s = a + b - 1.0;
+                    if s > 0.0 { s } else { 0.0 }
                 }
             }
         }
@@ -52,7 +62,13 @@ impl TNorm {
     #[inline]
     pub fn or(self, a: f64, b: f64) -> f64 {
         match self {
-            TNorm::Min => a.max(b),
+            TNorm::Min => {
+                if a > b {
+                    a
+                } else {
+                    b
+                }
+            }
             TNorm::Product => {
                 if a == 1.0 || b == 1.0 {
                     1.0
@@ -60,7 +76,10 @@ impl TNorm {
                     a + b - a * b
                 }
             }
-            TNorm::Lukasiewicz => (a + b).min(1.0),
+            TNorm::Lukasiewicz => {
+                let s = a + b;
+                if s < 1.0 { s } else { 1.0 }
+            }
         }
     }
 }
@@ -180,7 +199,9 @@ impl<'n> Evaluator<'n> {
         let blend = self.options.blend;
         self.commands.fill(0.0);
         self.sum_a.fill(0.0);
-        self.best_a.fill(-1.0);
+        // 0, not −1: an inactive rule (A = 0) never wins the max, so a
+        // channel no rule drives is +0, not the −0 of `0 · v` for v < 0.
+        self.best_a.fill(0.0);
         for out in &self.netlist.actions {
             let a = self.values[self.netlist.blocks[out.block as usize].activate as usize];
             let c = out.channel as usize;

@@ -100,6 +100,7 @@ pub enum Membership {
 
 impl Membership {
     /// The degree of membership of `x`, in [0, 1].
+    #[inline]
     pub fn eval(self, x: f64) -> f64 {
         fn rise(x: f64, a: f64, b: f64) -> f64 {
             if x <= a {

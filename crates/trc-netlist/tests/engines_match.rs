@@ -46,6 +46,12 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
     let mut auto = FastEvaluator::new(&netlist, options);
     let mut full = FastEvaluator::with_strategy(&netlist, options, Strategy::Full);
     let mut lazy = FastEvaluator::with_strategy(&netlist, options, Strategy::Lazy);
+    let mut chain = FastEvaluator::with_strategy(&netlist, options, Strategy::Chain);
+    prop_assert!(
+        chain.is_chained(),
+        "a compiled netlist's chains can be fused\n{}",
+        text
+    );
     prop_assert!(
         lazy.is_lazy(),
         "a compiled netlist has the EISA shape\n{}",
@@ -60,7 +66,7 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
     for _ in 0..4 {
         let (values, map) = frame(&mut g.rng, &netlist);
         reference.eval(&values);
-        for fast in [&mut auto, &mut full, &mut lazy] {
+        for fast in [&mut auto, &mut full, &mut lazy, &mut chain] {
             fast.eval(&values);
         }
         interp.eval(&values);
@@ -72,12 +78,21 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
                 ("fast auto", auto.activation(b as u32)),
                 ("fast full", full.activation(b as u32)),
                 ("fast lazy", lazy.activation(b as u32)),
+                ("fast chain", chain.activation(b as u32)),
                 ("interp", interp.activation(b as u32)),
                 ("naive", naive.activation(b as u32)),
             ];
             for (engine, a) in got {
+                // The fast evaluator does the reference's arithmetic in the
+                // reference's order: equal to the bit. The baselines walk
+                // trees, so they only agree within rounding.
+                let exact = engine.starts_with("fast");
                 prop_assert!(
-                    close(a, want),
+                    if exact {
+                        a.to_bits() == want.to_bits()
+                    } else {
+                        close(a, want)
+                    },
                     "{}: {engine} {a} vs reference {want} {}",
                     block.id,
                     ctx()
@@ -85,25 +100,36 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
             }
         }
         let want: Vec<f64> = reference.commands().to_vec();
-        let all: [(&str, &[f64]); 5] = [
+        let all: [(&str, &[f64]); 6] = [
             ("fast auto", auto.commands()),
             ("fast full", full.commands()),
             ("fast lazy", lazy.commands()),
+            ("fast chain", chain.commands()),
             ("interp", interp.commands()),
             ("naive", naive.commands()),
         ];
         for (engine, got) in all {
             prop_assert_eq!(got.len(), want.len());
+            let exact = engine.starts_with("fast");
             for (c, (&x, &y)) in got.iter().zip(&want).enumerate() {
                 prop_assert!(
-                    close(x, y),
+                    if exact {
+                        x.to_bits() == y.to_bits()
+                    } else {
+                        close(x, y)
+                    },
                     "channel {c}: {engine} {x} vs reference {y} {}",
                     ctx()
                 );
             }
         }
-        for fast in [&auto, &full, &lazy] {
-            prop_assert!(close(fast.goal(), reference.goal()), "goal {}", ctx());
+        for fast in [&auto, &full, &lazy, &chain] {
+            prop_assert_eq!(
+                fast.goal().to_bits(),
+                reference.goal().to_bits(),
+                "goal {}",
+                ctx()
+            );
             let got: Vec<(&str, f64)> = fast.active().map(|(b, a)| (b.id.as_str(), a)).collect();
             let want: Vec<(&str, f64)> = reference
                 .active()
@@ -112,7 +138,7 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
             prop_assert_eq!(got.len(), want.len(), "active {}", ctx());
             for (x, y) in got.iter().zip(&want) {
                 prop_assert!(
-                    x.0 == y.0 && close(x.1, y.1),
+                    x.0 == y.0 && x.1.to_bits() == y.1.to_bits(),
                     "active {x:?} vs {y:?} {}",
                     ctx()
                 );
@@ -169,4 +195,6 @@ fn lazy_declines_a_netlist_of_another_shape() {
     let options = EvalOptions::default();
     let lazy = FastEvaluator::with_strategy(&netlist, options, Strategy::Lazy);
     assert!(!lazy.is_lazy());
+    let chain = FastEvaluator::with_strategy(&netlist, options, Strategy::Chain);
+    assert!(!chain.is_chained());
 }

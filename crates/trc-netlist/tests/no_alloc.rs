@@ -7,7 +7,7 @@
 //! meanwhile.
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 use trc_netlist::frames;
 use trc_netlist::interp::{Interpreter, Tree};
@@ -15,18 +15,30 @@ use trc_netlist::{Blend, EvalOptions, FastEvaluator, Mode, Strategy, TNorm, reso
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // Per thread: the test harness's own threads allocate while a test runs.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count() {
+    // `try_with`: the allocator is also called while thread locals are torn down.
+    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+}
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -57,17 +69,14 @@ seq inner(y) {
 
 #[test]
 fn no_allocation_per_tick() {
-    let start = ALLOCATIONS.load(Ordering::SeqCst);
+    let start = allocations();
     let file = trc_syntax::parse(PROGRAM).expect("parses");
     let program = resolve::resolve(&file, None).expect("resolves");
     let netlist = trc_netlist::lower::lower(&program, PROGRAM).expect("lowers");
     let tree = Tree::new(&program, &netlist).expect("tree");
     let ring = frames::frames(&netlist, 64, frames::SEED);
     let width = netlist.inputs.len();
-    assert!(
-        ALLOCATIONS.load(Ordering::SeqCst) > start,
-        "the counting allocator sees set-up"
-    );
+    assert!(allocations() > start, "the counting allocator sees set-up");
     for mode in [Mode::Crisp, Mode::Fuzzy] {
         for tnorm in [TNorm::Min, TNorm::Product, TNorm::Lukasiewicz] {
             for blend in [Blend::Sum, Blend::Average, Blend::Max] {
@@ -77,10 +86,15 @@ fn no_allocation_per_tick() {
                     blend,
                     cut: 1.0,
                 };
-                for strategy in [Strategy::Auto, Strategy::Full, Strategy::Lazy] {
+                for strategy in [
+                    Strategy::Auto,
+                    Strategy::Full,
+                    Strategy::Chain,
+                    Strategy::Lazy,
+                ] {
                     let mut fast = FastEvaluator::with_strategy(&netlist, options, strategy);
                     let mut interp = Interpreter::new(&tree, options);
-                    let before = ALLOCATIONS.load(Ordering::SeqCst);
+                    let before = allocations();
                     let mut sink = 0.0;
                     for tick in 0..10_000 {
                         let frame = &ring[(tick % 64) * width..][..width];
@@ -90,7 +104,7 @@ fn no_allocation_per_tick() {
                         interp.eval(frame);
                         sink += interp.commands()[0];
                     }
-                    let after = ALLOCATIONS.load(Ordering::SeqCst);
+                    let after = allocations();
                     assert_eq!(
                         after - before,
                         0,
