@@ -1,6 +1,7 @@
 //! `trc bench`: how fast one engine ticks the program, on pseudo-random
-//! frames generated before timing (a ring of [`RING`] frames from a fixed
-//! seed, see `trc_netlist::frames`), so engines can be compared side by side.
+//! frames generated before timing (a ring of up to 256 frames from a fixed
+//! seed, see `trc_netlist::frames::ring_len`), so engines can be compared side
+//! by side.
 
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -16,7 +17,6 @@ use crate::program::{is_netlist, load_text, parse_source, read_text, resolve_and
 use crate::{CmdResult, Failure};
 
 /// Frames in the ring the ticks cycle through.
-pub const RING: usize = 256;
 /// `--ticks` when not given.
 pub const DEFAULT_TICKS: u64 = 100_000;
 
@@ -94,7 +94,8 @@ pub fn run(args: &BenchArgs) -> CmdResult {
             load_text(&args.program, &text, args.entry.as_deref())?,
         ),
     };
-    let ring = frames::frames(&netlist, RING, frames::SEED);
+    let ring_len = frames::ring_len(&netlist);
+    let ring = frames::frames(&netlist, ring_len, frames::SEED);
     let width = netlist.inputs.len();
     let nanos = match (args.engine, &program) {
         (Engine::Netlist, _) => {
@@ -129,7 +130,8 @@ pub fn run(args: &BenchArgs) -> CmdResult {
 
 /// Nanoseconds for `ticks` calls of `tick` over the frame ring.
 fn time(ticks: u64, ring: &[f64], width: usize, mut tick: impl FnMut(&[f64]) -> f64) -> f64 {
-    let frame = |i: u64| &ring[(i as usize % RING) * width..][..width];
+    let count = ring.len() / width.max(1);
+    let frame = |i: u64| &ring[(i as usize % count.max(1)) * width..][..width];
     // A short warm-up, so the first timed tick does not pay for cold caches.
     for i in 0..ticks.min(1000) {
         black_box(tick(frame(i)));

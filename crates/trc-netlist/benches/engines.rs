@@ -18,8 +18,6 @@ fn main() {
         .main();
 }
 
-const RING: usize = 256;
-
 #[divan::bench(args = support::SIZES)]
 fn compile_flat(bencher: Bencher, rules: usize) {
     let text = support::program(rules, false);
@@ -44,7 +42,8 @@ fn tick(bencher: Bencher, text: &str, mode: Mode, engine: Engine) {
     let program = resolve::resolve(&file, None).expect("resolves");
     let netlist = trc_netlist::lower::lower(&program, text).expect("lowers");
     let tree = Tree::new(&program, &netlist).expect("tree");
-    let ring = frames::frames(&netlist, RING, frames::SEED);
+    let ring_len = frames::ring_len(&netlist);
+    let ring = frames::frames(&netlist, ring_len, frames::SEED);
     let w = netlist.inputs.len();
     let options = EvalOptions {
         mode,
@@ -53,7 +52,7 @@ fn tick(bencher: Bencher, text: &str, mode: Mode, engine: Engine) {
     let mut i = 0usize;
     let mut next = move || {
         i += 1;
-        i % RING
+        i % ring_len
     };
     match engine {
         Engine::Netlist => {
@@ -127,10 +126,11 @@ fn bar_grab_netlist(b: Bencher, mode: Mode) {
 #[divan::bench(args = [Mode::Crisp, Mode::Fuzzy])]
 fn bar_grab_native(bencher: Bencher, mode: Mode) {
     let netlist = trc_netlist::compile(support::BAR_GRAB, None).expect("compiles");
-    let ring = frames::frames(&netlist, RING, frames::SEED);
+    let ring_len = frames::ring_len(&netlist);
+    let ring = frames::frames(&netlist, ring_len, frames::SEED);
     let mut i = 0usize;
     bencher.bench_local(|| {
-        i = (i + 1) % RING;
+        i = (i + 1) % ring_len;
         let f = &ring[i * 5..][..5];
         match mode {
             Mode::Crisp => black_box(support::native_crisp(black_box(f), 1.0)),

@@ -1,7 +1,7 @@
 //! `cargo bench -p trc-netlist --bench table`: every engine on every program
 //! size, measured side by side in one process, printed as the markdown table
 //! `docs/performance.md` shows. Each figure is the median of 5 timed runs of
-//! at least 50 ms each (or at least one tick), on a ring of 256 frames.
+//! at least 50 ms each (or at least one tick), on a ring of up to 256 frames (`frames::ring_len`).
 //!
 //! `TRC_BENCH_MAX_RULES` caps the sizes (default: all); the naive circuit is
 //! capped at 10 000 rules (its O(n²) gates make 100 000 take seconds per tick).
@@ -14,7 +14,6 @@ use std::time::{Duration, Instant};
 use trc_netlist::interp::{Interpreter, NaiveCircuit, Tree};
 use trc_netlist::{EvalOptions, FastEvaluator, Mode, Strategy, TNorm, frames, resolve};
 
-const RING: usize = 256;
 const NAIVE_MAX_RULES: usize = 10_000;
 
 /// Median nanoseconds per call of `f(i)`.
@@ -61,9 +60,10 @@ fn engines(name: String, text: &str, rules: usize, options: EvalOptions) -> Row 
     let program = resolve::resolve(&file, None).expect("resolves");
     let netlist = trc_netlist::lower::lower(&program, text).expect("lowers");
     let tree = Tree::new(&program, &netlist).expect("tree");
-    let ring = frames::frames(&netlist, RING, frames::SEED);
+    let ring_len = frames::ring_len(&netlist);
+    let ring = frames::frames(&netlist, ring_len, frames::SEED);
     let w = netlist.inputs.len();
-    let frame = |i: usize| black_box(&ring[(i % RING) * w..][..w]);
+    let frame = |i: usize| black_box(&ring[(i % ring_len) * w..][..w]);
     let mut fast = FastEvaluator::new(&netlist, options);
     let netlist_ns = measure(|i| {
         fast.eval(frame(i));
@@ -183,8 +183,9 @@ fn bar_grab_table() {
     let channels: Vec<&str> = netlist.channels.iter().map(|c| c.key.as_str()).collect();
     assert_eq!(channels, ["grab", "move", "rotate"]);
     let tree = Tree::new(&program, &netlist).expect("tree");
-    let ring = frames::frames(&netlist, RING, frames::SEED);
-    let frame = |i: usize| black_box(&ring[(i % RING) * 5..][..5]);
+    let ring_len = frames::ring_len(&netlist);
+    let ring = frames::frames(&netlist, ring_len, frames::SEED);
+    let frame = |i: usize| black_box(&ring[(i % ring_len) * 5..][..5]);
     for mode in [Mode::Crisp, Mode::Fuzzy] {
         let options = EvalOptions {
             mode,
@@ -192,7 +193,7 @@ fn bar_grab_table() {
         };
         // The native fn computes what the netlist computes.
         let mut fast = FastEvaluator::new(&netlist, options);
-        for i in 0..RING {
+        for i in 0..ring_len {
             fast.eval(frame(i));
             let want = match mode {
                 Mode::Crisp => support::native_crisp(frame(i), 1.0),

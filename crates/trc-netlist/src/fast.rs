@@ -11,7 +11,7 @@
 //! loop ([`Norm`], `CRISP`), so the six combinations are six monomorphised
 //! evaluators and the dispatch happens once per tick, not per gate.
 //!
-//! Three strategies, chosen by [`Strategy`]:
+//! Four strategies, chosen by [`Strategy`]:
 //! - [`Strategy::Chain`] (`chain`): the conditions on the batched tape
 //!   (`batched`: struct-of-arrays, one tight loop per run of one
 //!   operation), then each instance's EISA chain as one fused loop carrying
@@ -20,6 +20,9 @@
 //! - [`Strategy::Lazy`] (`lazy`): per rule a cone tape, walked top-down
 //!   until the running enable is 0 (in crisp mode: the first true rule);
 //!   inactive sub-sequences are skipped. Used for crisp mode.
+//! - [`Strategy::Table`] (`table`): for crisp programs with at most
+//!   [`table::MAX_LEAVES`] leaves, the outputs of every combination of leaf
+//!   bits tabulated at set-up; a tick computes the bits and reads one entry.
 //! - [`Strategy::Full`]: every gate on the batched tape, then the actions
 //!   blended from the Activate gates. What the other two fall back to for a
 //!   hand-made netlist not in the shape `lower` produces (`shape`).
@@ -31,12 +34,14 @@ mod batched;
 mod chain;
 mod lazy;
 mod shape;
+pub mod table;
 mod tape;
 
 use batched::Batched;
 use chain::Chain;
 use lazy::Lazy;
 use shape::Shape;
+use table::Table;
 
 /// `Auto` goes lazy in crisp mode from this many gates on.
 pub const AUTO_LAZY_GATES: usize = 64;
@@ -44,7 +49,8 @@ pub const AUTO_LAZY_GATES: usize = 64;
 /// How [`FastEvaluator`] walks the netlist.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Strategy {
-    /// `Lazy` in crisp mode from [`AUTO_LAZY_GATES`] gates on, else `Chain`.
+    /// In crisp mode `Table` where it applies, else `Lazy` from
+    /// [`AUTO_LAZY_GATES`] gates on; else `Chain`.
     #[default]
     Auto,
     /// Every gate on the tape, every tick.
@@ -55,6 +61,9 @@ pub enum Strategy {
     /// Only the rules an instance's running enable reaches (falls back to
     /// `Full` likewise).
     Lazy,
+    /// Crisp mode with at most [`table::MAX_LEAVES`] leaves: one table
+    /// lookup per tick (falls back to `Full` otherwise).
+    Table,
 }
 
 /// A T-norm and its dual as a type, so the evaluation loop is monomorphised.
@@ -163,10 +172,16 @@ impl Blender {
 
     #[inline]
     pub(crate) fn start(&mut self) {
-        self.commands.fill(0.0);
-        self.sum_a.fill(0.0);
-        // As the reference: an inactive rule never wins the max.
-        self.best_a.fill(0.0);
+        // One pass over the channels: three `fill`s are three `memset`
+        // calls, a noticeable share of a tick that drives three channels.
+        let n = self.commands.len();
+        let (sum_a, best_a) = (&mut self.sum_a[..n], &mut self.best_a[..n]);
+        for ((c, s), b) in self.commands.iter_mut().zip(sum_a).zip(best_a) {
+            *c = 0.0;
+            *s = 0.0;
+            // 0, not −1: as the reference, an inactive rule never wins the max.
+            *b = 0.0;
+        }
     }
 
     /// One contribution; contributions must come in rule order (for `max`).
@@ -198,13 +213,14 @@ impl Blender {
         self.blend == Blend::Max
     }
 
-    /// Per channel Σ A·v and Σ A, for a sum or average blend computed elsewhere
-    /// (between [`Self::start`] and [`Self::finish`]).
+    /// Per channel Σ A·v and Σ A, for a sum or average blend computed
+    /// elsewhere, every channel written (instead of [`Self::start`] and
+    /// [`Self::add`]; then [`Self::finish`]).
     pub(crate) fn sums_mut(&mut self) -> (&mut [f64], &mut [f64]) {
         (&mut self.commands, &mut self.sum_a)
     }
 
-    #[inline]
+    #[inline(always)]
     pub(crate) fn finish(&mut self) {
         match self.blend {
             Blend::Sum => {
@@ -278,6 +294,7 @@ enum Plan {
         enable: Vec<f64>,
     },
     Lazy(Lazy),
+    Table(Table),
 }
 
 /// Evaluates one netlist tick after tick: a drop-in for
@@ -302,25 +319,26 @@ impl<'n> FastEvaluator<'n> {
     }
 
     pub fn with_strategy(netlist: &'n Netlist, options: EvalOptions, strategy: Strategy) -> Self {
+        let crisp = options.mode == Mode::Crisp;
+        let table = match strategy {
+            Strategy::Auto | Strategy::Table if crisp => Table::new(netlist, &options),
+            _ => None,
+        };
         let strategy = match strategy {
+            _ if table.is_some() => Strategy::Table,
             // Below a few dozen gates the walk's bookkeeping costs more than
             // the gates it skips (measured on bar_grab.tr).
-            Strategy::Auto
-                if options.mode == Mode::Crisp && netlist.gate_count() >= AUTO_LAZY_GATES =>
-            {
-                Strategy::Lazy
-            }
+            Strategy::Auto if crisp && netlist.gate_count() >= AUTO_LAZY_GATES => Strategy::Lazy,
             Strategy::Auto => Strategy::Chain,
             s => s,
         };
         let shape = match strategy {
-            Strategy::Full => None,
-            _ => Shape::of(netlist),
+            Strategy::Lazy | Strategy::Chain => Shape::of(netlist),
+            _ => None,
         };
         let plan = match (strategy, shape) {
-            (Strategy::Lazy, Some(shape)) => {
-                Lazy::new(netlist, shape, |c| options.cut(c)).map(Plan::Lazy)
-            }
+            _ if table.is_some() => table.map(Plan::Table),
+            (Strategy::Lazy, Some(shape)) => Lazy::new(netlist, shape, &options).map(Plan::Lazy),
             (Strategy::Chain, Some(shape)) => Chain::wants(netlist, &shape).map(|wants| {
                 let mut roots = wants.roots.clone();
                 roots.push(netlist.goal);
@@ -361,7 +379,7 @@ impl<'n> FastEvaluator<'n> {
                 tape.values(),
                 tape.slot(netlist.goal).expect("the tape computes the goal"),
             ),
-            Plan::Lazy(_) => (Vec::new(), netlist.goal),
+            Plan::Lazy(_) | Plan::Table(_) => (Vec::new(), netlist.goal),
         };
         FastEvaluator {
             netlist,
@@ -385,6 +403,11 @@ impl<'n> FastEvaluator<'n> {
     /// Whether the lazy strategy is in use.
     pub fn is_lazy(&self) -> bool {
         matches!(self.plan, Plan::Lazy(_))
+    }
+
+    /// Whether the table strategy is in use.
+    pub fn is_table(&self) -> bool {
+        matches!(self.plan, Plan::Table(_))
     }
 
     /// Whether the chain strategy is in use.
@@ -435,15 +458,18 @@ impl<'n> FastEvaluator<'n> {
                 chain.run::<N>(values, act, enable, outputs, blender);
             }
             Plan::Lazy(lazy) => lazy.run::<N, CRISP>(inputs, threshold, outputs, blender),
+            Plan::Table(table) => table.run(inputs, threshold),
         }
     }
 
     /// Block `block`'s activation in the last evaluation.
+    #[inline]
     pub fn activation(&self, block: BlockId) -> f64 {
         match &self.plan {
             Plan::Full { activate, .. } => self.values[activate[block as usize] as usize],
             Plan::Chain { act, .. } => act[block as usize],
             Plan::Lazy(lazy) => lazy.act[block as usize],
+            Plan::Table(table) => table.activation(block),
         }
     }
 
@@ -463,14 +489,20 @@ impl<'n> FastEvaluator<'n> {
     }
 
     /// The blended command of each channel, in [`Netlist::channels`] order.
+    #[inline]
     pub fn commands(&self) -> &[f64] {
-        self.blender.commands()
+        match &self.plan {
+            Plan::Table(table) => table.commands(),
+            _ => self.blender.commands(),
+        }
     }
 
     /// The entry sequence's goal condition K1 (after the crisp cut).
+    #[inline]
     pub fn goal(&self) -> f64 {
         match &self.plan {
-            Plan::Lazy(lazy) => lazy.values[self.goal as usize],
+            Plan::Lazy(lazy) => lazy.goal(self.goal),
+            Plan::Table(table) => table.goal(),
             _ => self.values[self.goal as usize],
         }
     }

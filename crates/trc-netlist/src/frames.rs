@@ -30,6 +30,22 @@ impl SplitMix {
     }
 }
 
+/// How many frames a benchmark cycles through: 256, or fewer (at least 4)
+/// so that the ring stays within [`RING_BYTES`].
+///
+/// Why a cap: a controller ticks on the frame its sensors have just written,
+/// which is in cache. A ring of 256 frames of a 10 000-rule program's 8 000
+/// percepts is 16 MB, so every tick would start with cache misses on a cold
+/// frame, and the benchmark would time the memory system, the same for every
+/// engine, rather than the engines.
+pub fn ring_len(netlist: &Netlist) -> usize {
+    let frame = 8 * netlist.inputs.len().max(1);
+    (RING_BYTES / frame).clamp(4, 256)
+}
+
+/// The most bytes of frames [`ring_len`] lets a benchmark cycle through.
+pub const RING_BYTES: usize = 1 << 20;
+
 /// `count` frames of one value per [`Netlist::inputs`], concatenated.
 pub fn frames(netlist: &Netlist, count: usize, seed: u64) -> Vec<f64> {
     let mut rng = SplitMix(seed);

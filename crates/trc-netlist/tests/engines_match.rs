@@ -2,15 +2,16 @@
 //!
 //! Over the same random programs and frames as `eisa_matches_naive` (crisp,
 //! crisp with a lower cut, and fuzzy with all three T-norms, every blend):
-//! the fast evaluator with each strategy, the tree-walking interpreter and
-//! the naive figure-2b circuit give every rule's activation, every command
-//! and the goal within 1e-9 of the reference.
+//! the fast evaluator with each strategy gives every rule's activation, every
+//! command and the goal equal to the reference's to the bit; the
+//! tree-walking interpreter and the naive figure-2b circuit within 1e-9.
 
 mod common;
 
 use common::{Gen, frame};
 use proptest::prelude::*;
 use trc_netlist::interp::{Interpreter, NaiveCircuit, Tree};
+use trc_netlist::ir::Node;
 use trc_netlist::{Blend, EvalOptions, Evaluator, FastEvaluator, Mode, Strategy, TNorm, resolve};
 
 const TOLERANCE: f64 = 1e-9;
@@ -47,6 +48,16 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
     let mut full = FastEvaluator::with_strategy(&netlist, options, Strategy::Full);
     let mut lazy = FastEvaluator::with_strategy(&netlist, options, Strategy::Lazy);
     let mut chain = FastEvaluator::with_strategy(&netlist, options, Strategy::Chain);
+    let mut table = FastEvaluator::with_strategy(&netlist, options, Strategy::Table);
+    let leaves = netlist
+        .nodes
+        .iter()
+        .filter(|n| matches!(n, Node::Percept(_) | Node::Member(..) | Node::Cmp(..)))
+        .count();
+    prop_assert_eq!(
+        table.is_table(),
+        mode == Mode::Crisp && leaves <= trc_netlist::fast::table::MAX_LEAVES
+    );
     prop_assert!(
         chain.is_chained(),
         "a compiled netlist's chains can be fused\n{}",
@@ -57,16 +68,19 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
         "a compiled netlist has the EISA shape\n{}",
         text
     );
+    prop_assert_eq!(auto.is_table(), table.is_table());
     prop_assert_eq!(
         auto.is_lazy(),
-        mode == Mode::Crisp && netlist.gate_count() >= trc_netlist::fast::AUTO_LAZY_GATES
+        mode == Mode::Crisp
+            && !table.is_table()
+            && netlist.gate_count() >= trc_netlist::fast::AUTO_LAZY_GATES
     );
     let mut interp = Interpreter::new(&tree, options);
     let mut naive = NaiveCircuit::new(&tree, options);
     for _ in 0..4 {
         let (values, map) = frame(&mut g.rng, &netlist);
         reference.eval(&values);
-        for fast in [&mut auto, &mut full, &mut lazy, &mut chain] {
+        for fast in [&mut auto, &mut full, &mut lazy, &mut chain, &mut table] {
             fast.eval(&values);
         }
         interp.eval(&values);
@@ -79,6 +93,7 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
                 ("fast full", full.activation(b as u32)),
                 ("fast lazy", lazy.activation(b as u32)),
                 ("fast chain", chain.activation(b as u32)),
+                ("fast table", table.activation(b as u32)),
                 ("interp", interp.activation(b as u32)),
                 ("naive", naive.activation(b as u32)),
             ];
@@ -100,11 +115,12 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
             }
         }
         let want: Vec<f64> = reference.commands().to_vec();
-        let all: [(&str, &[f64]); 6] = [
+        let all: [(&str, &[f64]); 7] = [
             ("fast auto", auto.commands()),
             ("fast full", full.commands()),
             ("fast lazy", lazy.commands()),
             ("fast chain", chain.commands()),
+            ("fast table", table.commands()),
             ("interp", interp.commands()),
             ("naive", naive.commands()),
         ];
@@ -123,7 +139,7 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
                 );
             }
         }
-        for fast in [&auto, &full, &lazy, &chain] {
+        for fast in [&auto, &full, &lazy, &chain, &table] {
             prop_assert_eq!(
                 fast.goal().to_bits(),
                 reference.goal().to_bits(),

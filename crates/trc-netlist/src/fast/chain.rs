@@ -94,10 +94,11 @@ impl Rows {
                     sa[l] += a;
                 }
             }
-            let first = 4 * g;
-            let n = commands.len().saturating_sub(first).min(4);
-            commands[first..first + n].copy_from_slice(&acc[..n]);
-            sum_a[first..first + n].copy_from_slice(&sa[..n]);
+            // Element by element: a copy of at most four would be a memmove call.
+            for l in 0..commands.len().saturating_sub(4 * g).min(4) {
+                commands[4 * g + l] = acc[l];
+                sum_a[4 * g + l] = sa[l];
+            }
         }
     }
 }
@@ -239,7 +240,9 @@ impl Chain {
         outputs: &BlockOutputs,
         blender: &mut Blender,
     ) {
-        blender.start();
+        if MAX {
+            blender.start();
+        }
         enable[self.entry as usize] = 1.0;
         for seg in &self.segments {
             let mut e = enable[seg.inst as usize];

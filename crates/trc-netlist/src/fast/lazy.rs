@@ -5,23 +5,53 @@
 //! sub-sequence instances of rules with activation 0 are skipped. Every
 //! output equals the full evaluation exactly, because every T-norm has
 //! `T(0, x) = 0` exactly (see [`TNorm`](crate::TNorm)).
+//!
+//! In crisp mode a rule whose condition reads at most [`LUT_LEAVES`] leaves
+//! needs no tape at all: its K and !K are tabulated at set-up over the
+//! leaves' bits (on 0 and 1 every gate is exact, as for
+//! [`super::table`]), so the walk computes a few bits and tests one bit of a
+//! word, with no per-gate dispatch.
 
 use super::shape::Shape;
-use super::tape::{Instr, TapeBuilder, exec};
+use super::tape::{Instr, Op, TapeBuilder, bool01, exec, leaf};
 use super::{Blender, BlockOutputs, Norm};
+use crate::eval::{EvalOptions, Mode};
 use crate::ir::{Netlist, Node};
 
-/// What the lazy strategy knows about one rule.
+/// A crisp rule's condition becomes a table when it reads at most this many
+/// leaves (a 64-bit word per table).
+pub const LUT_LEAVES: usize = 6;
+
+/// A rule's K and !K as 64-bit truth tables over its leaves
+/// (`leaves[range]`, bit `j` of the index is leaf `j`).
 #[derive(Debug, Clone, Copy)]
-struct LazyBlock {
-    /// Its cone tape, `cone[tape.0..tape.1]`.
-    tape: (u32, u32),
-    /// Gates with `Activate = T(Enable, values[k])`, `Quelch = T(Enable, values[nk])`.
-    k: u32,
-    nk: u32,
+struct Lut {
+    /// Its leaves, percepts first: `leaves.0..percepts` are percepts.
+    leaves: (u32, u32),
+    percepts: u32,
+    k: u64,
+    nk: u64,
 }
 
-/// One instance on the walk's stack.
+/// What the lazy strategy knows about one rule, stored in walk order (each
+/// instance's rules together) so that walking an instance reads memory in
+/// sequence.
+#[derive(Debug, Clone, Copy)]
+struct LazyBlock {
+    /// The netlist's block.
+    id: u32,
+    /// Its truth table, when it has one (crisp mode, few leaves).
+    lut: Option<Lut>,
+    /// Otherwise its cone tape, `cone[tape.0..tape.1]`, and the gates with
+    /// `Activate = T(Enable, values[k])`, `Quelch = T(Enable, values[nk])`.
+    tape: (u32, u32),
+    k: u32,
+    nk: u32,
+    /// The instances it calls, `walk` ranges in `Lazy::calls[kids.0..kids.1]`.
+    kids: (u32, u32),
+}
+
+/// One instance on the walk's stack: its rules `walk[next..end]`.
 #[derive(Debug, Clone, Copy)]
 struct Walk {
     next: u32,
@@ -34,10 +64,18 @@ pub(super) struct Lazy {
     goal_tape: Vec<Instr>,
     cone: Vec<Instr>,
     params: Vec<[f64; 4]>,
-    blocks: Vec<LazyBlock>,
-    shape: Shape,
+    walk: Vec<LazyBlock>,
+    /// Per call, the callee's rules as a `walk` range.
+    calls: Vec<(u32, u32)>,
+    /// The entry's rules as a `walk` range.
+    entry: (u32, u32),
+    /// Leaves of the tables: operation, input, parameter index.
+    lut_leaves: Vec<(Op, u32, u32)>,
     /// One per gate, then the constants 0 and 1.
     pub values: Vec<f64>,
+    /// Whether the goal is the entry's first K (see [`Lazy::goal`]).
+    goal_is_first_k: bool,
+    goal: f64,
     /// Activation per block, and the blocks > 0 in block order.
     pub act: Vec<f64>,
     pub active: Vec<u32>,
@@ -47,17 +85,23 @@ pub(super) struct Lazy {
 impl Lazy {
     /// The plan, or `None` when the cone tapes would be much longer than the
     /// full tape.
-    pub fn new(netlist: &Netlist, shape: Shape, cut: impl Fn(f64) -> f64) -> Option<Lazy> {
+    pub fn new(netlist: &Netlist, shape: Shape, options: &EvalOptions) -> Option<Lazy> {
         let nodes = &netlist.nodes;
         let n = nodes.len() as u32;
         let mut values = vec![0.0; nodes.len() + 2];
         values[nodes.len() + 1] = 1.0;
         for (i, node) in nodes.iter().enumerate() {
             if let Node::Const(c) = *node {
-                values[i] = cut(c);
+                values[i] = options.cut(c);
             }
         }
         let mut builder = TapeBuilder::new();
+        let mut tables = Tables {
+            leaves: Vec::new(),
+            scratch: values.clone(),
+            cone: Vec::new(),
+            seen: vec![false; nodes.len()],
+        };
         // `mark[g]` is the instance whose walk has computed gate g
         // (GOAL: the goal's cone, computed first every tick).
         const GOAL: u32 = u32::MAX;
@@ -81,24 +125,40 @@ impl Lazy {
             }
             out.sort_unstable();
         };
-        collect(&[netlist.goal], GOAL, &mut mark, &mut cone_nodes);
+        // The goal is normally the entry's first K, which every tick's walk
+        // computes first anyway (its enable is 1): then it needs no tape.
+        let entry_first = shape.blocks_of(shape.entry as usize)[0];
+        let goal_is_first_k = shape.k[entry_first as usize] == netlist.goal;
+        if !goal_is_first_k {
+            collect(&[netlist.goal], GOAL, &mut mark, &mut cone_nodes);
+        } else {
+            cone_nodes.clear();
+        }
         let goal_tape: Vec<Instr> = cone_nodes
             .iter()
             .filter_map(|&g| builder.instr(g, &nodes[g as usize]))
             .collect();
         let budget = 4 * nodes.len() + 1024;
         let mut cone = Vec::new();
-        let mut blocks = vec![
-            LazyBlock {
-                tape: (0, 0),
-                k: 0,
-                nk: 0,
-            };
-            netlist.blocks.len()
-        ];
+        let mut walk = Vec::with_capacity(netlist.blocks.len());
         for i in 0..shape.inst_ranges.len() {
             for &b in shape.blocks_of(i) {
                 let (k, nk) = (shape.k[b as usize], shape.nk[b as usize]);
+                let kids = shape.kids[b as usize];
+                if options.mode == Mode::Crisp
+                    && let Some(lut) = tables.lut(nodes, k, nk, options, &mut builder)
+                {
+                    // Computes no gate, so later cones must not count on it.
+                    walk.push(LazyBlock {
+                        id: b,
+                        lut: Some(lut),
+                        tape: (0, 0),
+                        k,
+                        nk,
+                        kids,
+                    });
+                    continue;
+                }
                 collect(&[k, nk], i as u32, &mut mark, &mut cone_nodes);
                 let start = cone.len() as u32;
                 cone.extend(
@@ -106,11 +166,14 @@ impl Lazy {
                         .iter()
                         .filter_map(|&g| builder.instr(g, &nodes[g as usize])),
                 );
-                blocks[b as usize] = LazyBlock {
+                walk.push(LazyBlock {
+                    id: b,
+                    lut: None,
                     tape: (start, cone.len() as u32),
                     k,
                     nk,
-                };
+                    kids,
+                });
                 if cone.len() > budget {
                     return None;
                 }
@@ -121,13 +184,30 @@ impl Lazy {
             goal_tape,
             cone,
             params: builder.params,
-            blocks,
+            walk,
+            calls: shape
+                .children
+                .iter()
+                .map(|&c| shape.inst_ranges[c as usize])
+                .collect(),
+            entry: shape.inst_ranges[shape.entry as usize],
+            lut_leaves: tables.leaves,
+            goal_is_first_k,
+            goal: 0.0,
             stack: Vec::with_capacity(shape.inst_ranges.len() + 1),
-            shape,
             values,
             act: vec![0.0; count],
             active: Vec::with_capacity(count),
         })
+    }
+
+    /// The goal's value in the last tick; `gate` is the netlist's goal.
+    pub fn goal(&self, gate: u32) -> f64 {
+        if self.goal_is_first_k {
+            self.goal
+        } else {
+            self.values[gate as usize]
+        }
     }
 
     pub fn run<N: Norm, const CRISP: bool>(
@@ -141,56 +221,83 @@ impl Lazy {
             goal_tape,
             cone,
             params,
-            blocks,
-            shape,
+            walk,
+            calls,
+            entry,
+            lut_leaves,
             values,
+            goal_is_first_k,
+            goal,
             act,
             active,
             stack,
         } = self;
+        let mut first = *goal_is_first_k;
         for &b in active.iter() {
             act[b as usize] = 0.0;
         }
         active.clear();
         exec::<N, CRISP>(goal_tape, params, inputs, values, threshold);
-        let (start, end) = shape.inst_ranges[shape.entry as usize];
         stack.clear();
         stack.push(Walk {
-            next: start,
-            end,
+            next: entry.0,
+            end: entry.1,
             enable: 1.0,
         });
-        while let Some(top) = stack.last_mut() {
-            if top.next == top.end {
-                stack.pop();
-                continue;
-            }
-            let b = shape.inst_blocks[top.next as usize];
-            top.next += 1;
-            let blk = blocks[b as usize];
-            let tape = &cone[blk.tape.0 as usize..blk.tape.1 as usize];
-            exec::<N, CRISP>(tape, params, inputs, values, threshold);
-            let e = top.enable;
-            let a = N::and(e, values[blk.k as usize]);
-            let q = N::and(e, values[blk.nk as usize]);
-            top.enable = q;
-            if q == 0.0 {
-                // Every later rule's activation is T(0, K) = 0.
-                top.end = top.next;
-            }
-            if a > 0.0 {
-                act[b as usize] = a;
-                active.push(b);
-                // Children in reverse, so the first is walked first and
-                // active blocks stay in block order.
-                let (s, e) = shape.kids[b as usize];
-                for &child in shape.children[s as usize..e as usize].iter().rev() {
-                    let (start, end) = shape.inst_ranges[child as usize];
-                    stack.push(Walk {
-                        next: start,
-                        end,
-                        enable: a,
-                    });
+        while let Some(Walk {
+            mut next,
+            end,
+            enable,
+        }) = stack.pop()
+        {
+            // One instance, its position and enable in registers.
+            let mut e = enable;
+            while next < end {
+                let blk = walk[next as usize];
+                next += 1;
+                let (k, nk) = match blk.lut {
+                    Some(lut) => lut.eval(lut_leaves, params, inputs, threshold),
+                    None => {
+                        let tape = &cone[blk.tape.0 as usize..blk.tape.1 as usize];
+                        exec::<N, CRISP>(tape, params, inputs, values, threshold);
+                        (values[blk.k as usize], values[blk.nk as usize])
+                    }
+                };
+                if first {
+                    *goal = k;
+                    first = false;
+                }
+                let a = N::and(e, k);
+                e = N::and(e, nk);
+                if a > 0.0 {
+                    act[blk.id as usize] = a;
+                    active.push(blk.id);
+                    if blk.kids.0 < blk.kids.1 {
+                        // The callees next, then the rest of this instance
+                        // (unless every later rule is T(0, K) = 0); pushed
+                        // in reverse so active blocks stay in block order.
+                        if e != 0.0 && next < end {
+                            stack.push(Walk {
+                                next,
+                                end,
+                                enable: e,
+                            });
+                        }
+                        for &(start, end) in
+                            calls[blk.kids.0 as usize..blk.kids.1 as usize].iter().rev()
+                        {
+                            stack.push(Walk {
+                                next: start,
+                                end,
+                                enable: a,
+                            });
+                        }
+                        break;
+                    }
+                }
+                if e == 0.0 {
+                    // Every later rule's activation is T(0, K) = 0.
+                    break;
                 }
             }
         }
@@ -202,5 +309,123 @@ impl Lazy {
             }
         }
         blender.finish();
+    }
+}
+
+impl Lut {
+    /// K and !K for this tick's inputs.
+    #[inline(always)]
+    fn eval(
+        &self,
+        leaves: &[(Op, u32, u32)],
+        params: &[[f64; 4]],
+        inputs: &[f64],
+        threshold: f64,
+    ) -> (f64, f64) {
+        let mut index = 0;
+        let (start, mid, end) = (self.leaves.0, self.percepts, self.leaves.1);
+        for (j, &(_, input, _)) in leaves[start as usize..mid as usize].iter().enumerate() {
+            index |= ((inputs[input as usize] >= threshold) as u32) << j;
+        }
+        for (j, &(op, input, p)) in leaves[mid as usize..end as usize].iter().enumerate() {
+            let bit =
+                leaf::<true>(op, inputs[input as usize], params[p as usize], threshold) == 1.0;
+            index |= (bit as u32) << (mid - start + j as u32);
+        }
+        (
+            bool01(self.k >> index & 1 == 1),
+            bool01(self.nk >> index & 1 == 1),
+        )
+    }
+}
+
+/// Builds the crisp rules' truth tables.
+struct Tables {
+    leaves: Vec<(Op, u32, u32)>,
+    /// Gate values while tabulating (constants in place).
+    scratch: Vec<f64>,
+    cone: Vec<u32>,
+    seen: Vec<bool>,
+}
+
+impl Tables {
+    /// The table of the rule with these K and !K gates, or `None` when its
+    /// condition reads more than [`LUT_LEAVES`] leaves.
+    fn lut(
+        &mut self,
+        nodes: &[Node],
+        k: u32,
+        nk: u32,
+        options: &EvalOptions,
+        builder: &mut TapeBuilder,
+    ) -> Option<Lut> {
+        // The cone, in index order (operands first).
+        self.cone.clear();
+        let mut todo = vec![k, nk];
+        while let Some(g) = todo.pop() {
+            if g as usize >= nodes.len() || self.seen[g as usize] {
+                continue;
+            }
+            self.seen[g as usize] = true;
+            self.cone.push(g);
+            todo.extend(nodes[g as usize].operands());
+        }
+        for &g in &self.cone {
+            self.seen[g as usize] = false;
+        }
+        self.cone.sort_unstable();
+        let mut leaves: Vec<u32> = self
+            .cone
+            .iter()
+            .copied()
+            .filter(|&g| {
+                matches!(
+                    nodes[g as usize],
+                    Node::Percept(_) | Node::Member(..) | Node::Cmp(..)
+                )
+            })
+            .collect();
+        // Percepts first: the walk reads them in a loop of their own.
+        leaves.sort_by_key(|&g| !matches!(nodes[g as usize], Node::Percept(_)));
+        let percepts = leaves
+            .iter()
+            .filter(|&&g| matches!(nodes[g as usize], Node::Percept(_)))
+            .count() as u32;
+        if leaves.len() > LUT_LEAVES {
+            return None;
+        }
+        let (mut kt, mut nkt) = (0u64, 0u64);
+        for index in 0..1u64 << leaves.len() {
+            for (j, &g) in leaves.iter().enumerate() {
+                self.scratch[g as usize] = bool01(index >> j & 1 == 1);
+            }
+            for &g in &self.cone {
+                let v = |x: u32| self.scratch[x as usize];
+                let value = match nodes[g as usize] {
+                    Node::Const(_) | Node::Percept(_) | Node::Member(..) | Node::Cmp(..) => {
+                        continue;
+                    }
+                    Node::Not(x) => 1.0 - v(x),
+                    Node::Very(x) => v(x) * v(x),
+                    Node::Somewhat(x) => v(x).sqrt(),
+                    Node::And(x, y) => options.tnorm.and(v(x), v(y)),
+                    Node::Or(x, y) => options.tnorm.or(v(x), v(y)),
+                };
+                self.scratch[g as usize] = value;
+            }
+            kt |= ((self.scratch[k as usize] == 1.0) as u64) << index;
+            nkt |= ((self.scratch[nk as usize] == 1.0) as u64) << index;
+        }
+        let start = self.leaves.len() as u32;
+        for &g in &leaves {
+            let ins = builder.instr(g, &nodes[g as usize])?;
+            self.leaves.push((ins.op, ins.a, ins.b));
+        }
+        Some(Lut {
+            leaves: (start, self.leaves.len() as u32),
+            percepts: start + percepts,
+            k: kt,
+            nk: nkt,
+        })
     }
 }
