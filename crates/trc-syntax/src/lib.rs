@@ -3,9 +3,12 @@
 //! [`parse`] turns source text into a [`File`] whose nodes carry byte spans,
 //! or into one [`Diagnostic`] located at the first error. This crate does no
 //! I/O and knows nothing of netlists, worlds or how diagnostics are printed.
-//! The grammar itself lives in `grammar/tr.pest` at the repository root.
+//! The grammar itself lives in `grammar/tr.pest` at the repository root;
+//! `grammar/tr_lean.pest` is the same language, shaped for building trees
+//! fast (see the `parser` module).
 
 pub mod ast;
+mod diagnose;
 mod parser;
 
 pub use ast::File;

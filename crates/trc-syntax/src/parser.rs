@@ -1,40 +1,46 @@
 //! Source text -> [`File`], or one located [`Diagnostic`].
 //!
-//! pest does the parsing. Two things are added around it: a linear pre-scan
-//! that bounds parenthesis nesting (pest is a recursive-descent parser, so an
-//! unbounded `((((x))))` would overflow its stack), and a translation of pest's
-//! "expected rule" sets into messages and hints a person can act on.
+//! pest does the parsing, with `grammar/tr_lean.pest`: the language of
+//! `grammar/tr.pest` with a pair only for what the tree needs, which this
+//! module reads as one flat stream. When that grammar rejects the text,
+//! `tr.pest` parses it again to say why (the `diagnose` module). Before
+//! either runs, a linear pre-scan bounds parenthesis nesting: pest is a
+//! recursive-descent parser, so an unbounded `((((x))))` would overflow its
+//! stack.
+//!
+//! Spans are those of `tr.pest`'s rules, without trailing whitespace. Where
+//! the lean grammar has no pair for a node (calls, actions, operands), the
+//! builder computes where `tr.pest`'s rule ends: a rule that closes with an
+//! optional or repeated part it did not find (`name ~ args?`) ends after the
+//! whitespace and comments it skipped looking for it (see [`Builder::skip`]).
 
 use pest::Parser as _;
-use pest::iterators::Pair;
+use pest::iterators::FlatPairs;
 use pest_derive::Parser;
 use trc_diagnostics::{Diagnostic, Span};
 
 use crate::ast::*;
 
 #[derive(Parser)]
-#[grammar = "../../grammar/tr.pest"]
-struct TrParser;
+#[grammar = "../../grammar/tr_lean.pest"]
+struct LeanParser;
 
 /// The deepest parenthesis nesting accepted. Deeper input is rejected with a
-/// diagnostic before pest runs; see `docs/limits.md`.
+/// diagnostic before pest runs; see `docs/language.md`, "Limits".
 pub const MAX_NESTING: usize = 256;
 
 /// Parses a whole `.tr` file.
 pub fn parse(text: &str) -> Result<File, Diagnostic> {
     check_nesting(text)?;
-    let mut pairs = TrParser::parse(Rule::file, text).map_err(|e| parse_error(text, e))?;
-    let file = pairs.next().expect("pest returns the file pair on success");
-    let mut items = Vec::new();
-    for pair in file.into_inner() {
-        match pair.as_rule() {
-            Rule::pred_def => items.push(Item::Pred(pred_def(pair)?)),
-            Rule::seq_def => items.push(Item::Seq(seq_def(pair)?)),
-            Rule::EOI => {}
-            other => unreachable!("grammar: unexpected item {other:?}"),
+    match LeanParser::parse(Rule::file, text) {
+        Ok(pairs) => Builder {
+            text,
+            pairs: pairs.flatten(),
+            peeked: None,
         }
+        .file(),
+        Err(_) => Err(crate::diagnose::diagnose(text)),
     }
-    Ok(File { items })
 }
 
 /// Rejects parenthesis nesting deeper than [`MAX_NESTING`], skipping comments.
@@ -75,322 +81,430 @@ fn check_nesting(text: &str) -> Result<(), Diagnostic> {
     Ok(())
 }
 
-/// A pair's byte range without the trailing whitespace that pest includes
-/// when an optional part (such as `args?`) was tried and not found.
-fn span(pair: &Pair<'_, Rule>) -> Span {
-    let s = pair.as_span();
-    s.start()..s.start() + pair.as_str().trim_end().len()
+/// A pair of the lean grammar: its rule and byte range.
+#[derive(Debug, Clone, Copy)]
+struct Tok {
+    rule: Rule,
+    start: usize,
+    end: usize,
 }
 
-/// A name. Keywords are rejected here rather than by a negative lookahead
-/// in the grammar's `name` rule: where a keyword is meant (`true`, `not`,
-/// `nil`, ...) the grammar tries the keyword first, so a keyword only reaches
-/// `name` when it is misused, and the lookahead would cost eleven string
-/// comparisons on every name of every program.
-fn ident(pair: Pair<'_, Rule>) -> Result<Ident, Diagnostic> {
-    let text = pair.as_str();
-    if KEYWORDS.contains(&text) {
-        return Err(
-            Diagnostic::error(format!("expected a name, found `{text}`"))
-                .with_code("E0001")
-                .with_primary(span(&pair), "a keyword")
-                .with_help(format!(
-                    "`{text}` is a keyword and cannot be used as a name"
-                )),
-        );
-    }
-    Ok(Ident {
-        span: span(&pair),
-        name: text.to_string(),
-    })
+type Res<T> = Result<T, Diagnostic>;
+
+/// Builds the tree from the lean grammar's pairs in source order (pest lists
+/// a pair before the pairs inside it). A group's contents are the pairs that
+/// start before the group ends. Errors found here (keywords as names,
+/// numbers out of range, ...) come in source order, the first one wins.
+struct Builder<'i> {
+    text: &'i str,
+    pairs: FlatPairs<'i, Rule>,
+    peeked: Option<Tok>,
 }
 
-/// Punctuation and keywords are named rules (for error messages); the tree
-/// builders skip them.
-fn is_punct(r: Rule) -> bool {
-    matches!(
-        r,
-        Rule::semi
-            | Rule::arrow
-            | Rule::eq
-            | Rule::comma
-            | Rule::lparen
-            | Rule::rparen
-            | Rule::lbrace
-            | Rule::rbrace
-            | Rule::kw_pred
-            | Rule::kw_seq
-    )
-}
-
-fn children(pair: Pair<'_, Rule>) -> impl Iterator<Item = Pair<'_, Rule>> {
-    pair.into_inner().filter(|p| !is_punct(p.as_rule()))
-}
-
-fn params(pair: Pair<'_, Rule>) -> Result<Vec<Ident>, Diagnostic> {
-    children(pair).map(ident).collect()
-}
-
-fn pred_def(pair: Pair<'_, Rule>) -> Result<PredDef, Diagnostic> {
-    let sp = span(&pair);
-    let mut name = None;
-    let mut ps = Vec::new();
-    let mut body = None;
-    for p in children(pair) {
-        match p.as_rule() {
-            Rule::name => name = Some(ident(p)?),
-            Rule::params => ps = params(p)?,
-            Rule::cond => body = Some(cond(p)?),
-            other => unreachable!("grammar: unexpected {other:?} in pred"),
+impl Builder<'_> {
+    fn peek(&mut self) -> Option<Tok> {
+        if self.peeked.is_none() {
+            self.peeked = self.pairs.next().map(|p| {
+                let s = p.as_span();
+                Tok {
+                    rule: p.as_rule(),
+                    start: s.start(),
+                    end: s.end(),
+                }
+            });
         }
+        self.peeked
     }
-    Ok(PredDef {
-        name: name.expect("grammar: pred has a name"),
-        params: ps,
-        body: body.expect("grammar: pred has a body"),
-        span: sp,
-    })
-}
 
-fn seq_def(pair: Pair<'_, Rule>) -> Result<SeqDef, Diagnostic> {
-    let sp = span(&pair);
-    let mut main = None;
-    let mut name = None;
-    let mut ps = Vec::new();
-    let mut rules = Vec::new();
-    for p in children(pair) {
-        match p.as_rule() {
-            Rule::kw_main => main = Some(span(&p)),
-            Rule::name => name = Some(ident(p)?),
-            Rule::params => ps = params(p)?,
-            Rule::tr_rule => rules.push(rule(p)?),
-            other => unreachable!("grammar: unexpected {other:?} in seq"),
-        }
+    fn next(&mut self) -> Tok {
+        self.peek();
+        self.peeked.take().expect("grammar: a pair follows")
     }
-    Ok(SeqDef {
-        main,
-        name: name.expect("grammar: seq has a name"),
-        params: ps,
-        rules,
-        span: sp,
-    })
-}
 
-fn rule(pair: Pair<'_, Rule>) -> Result<crate::ast::Rule, Diagnostic> {
-    let sp = span(&pair);
-    let mut it = children(pair);
-    let c = cond(it.next().expect("grammar: rule has a condition"))?;
-    let acts = it.next().expect("grammar: rule has actions");
-    let actions = {
-        let mut list = Vec::new();
-        let mut nil = None;
-        for a in children(acts) {
-            match a.as_rule() {
-                Rule::kw_nil => nil = Some(span(&a)),
-                Rule::action => list.push(action(a)?),
-                other => unreachable!("grammar: unexpected {other:?} in actions"),
+    /// The next pair if it has rule `rule` and starts before `limit`.
+    fn next_if(&mut self, rule: Rule, limit: usize) -> Option<Tok> {
+        let t = self.peek().filter(|t| t.rule == rule && t.start < limit)?;
+        self.peeked = None;
+        Some(t)
+    }
+
+    /// Whether another pair starts before `limit` (inside the current group).
+    fn more(&mut self, limit: usize) -> bool {
+        self.peek().is_some_and(|t| t.start < limit)
+    }
+
+    fn expect(&mut self, rule: Rule) -> Tok {
+        let t = self.next();
+        assert_eq!(t.rule, rule, "grammar: expected {rule:?}");
+        t
+    }
+
+    /// `start..end` without trailing whitespace.
+    fn span(&self, start: usize, end: usize) -> Span {
+        start..start + self.text[start..end].trim_end().len()
+    }
+
+    /// Where whitespace and comments starting at `pos` end: what pest's
+    /// implicit skip (`tr.pest`'s WHITESPACE and COMMENT) consumes.
+    fn skip(&self, mut pos: usize) -> usize {
+        let bytes = self.text.as_bytes();
+        loop {
+            match bytes.get(pos..).unwrap_or_default() {
+                [b' ' | b'\t' | b'\n' | b'\r', ..] => pos += 1,
+                [b'/', b'/', rest @ ..] => {
+                    pos += 2 + rest.iter().position(|&b| b == b'\n').unwrap_or(rest.len());
+                }
+                [b'/', b'*', rest @ ..] => match rest.windows(2).position(|w| w == b"*/") {
+                    Some(i) => pos += 2 + i + 2,
+                    // An unclosed comment is not skipped.
+                    None => return pos,
+                },
+                _ => return pos,
             }
         }
-        match nil {
-            Some(s) => Actions::Nil(s),
-            None => Actions::List(list),
+    }
+
+    fn file(mut self) -> Res<File> {
+        self.expect(Rule::file);
+        let mut items = Vec::new();
+        loop {
+            let t = self.next();
+            match t.rule {
+                Rule::pred_def => items.push(Item::Pred(self.pred_def(t)?)),
+                Rule::seq_def => items.push(Item::Seq(self.seq_def(t)?)),
+                Rule::EOI => return Ok(File { items }),
+                other => unreachable!("grammar: unexpected item {other:?}"),
+            }
         }
-    };
-    Ok(crate::ast::Rule {
-        cond: c,
-        actions,
-        span: sp,
-    })
-}
+    }
 
-fn action(pair: Pair<'_, Rule>) -> Result<Action, Diagnostic> {
-    let sp = span(&pair);
-    let mut it = children(pair);
-    let name = ident(it.next().expect("grammar: action has a name"))?;
-    let args = match it.next() {
-        Some(a) => args(a)?,
-        None => Vec::new(),
-    };
-    Ok(Action {
-        name,
-        args,
-        span: sp,
-    })
-}
+    fn pred_def(&mut self, def: Tok) -> Res<PredDef> {
+        self.expect(Rule::kw_pred);
+        let name = self.ident(Rule::name)?;
+        let params = self.params(def.end)?;
+        let body = self.cond(def.end)?;
+        Ok(PredDef {
+            name,
+            params,
+            body,
+            span: self.span(def.start, def.end),
+        })
+    }
 
-fn args(pair: Pair<'_, Rule>) -> Result<Vec<Arg>, Diagnostic> {
-    children(pair).map(arg).collect()
-}
+    fn seq_def(&mut self, def: Tok) -> Res<SeqDef> {
+        let main = self.next_if(Rule::kw_main, def.end).map(|t| t.start..t.end);
+        self.expect(Rule::kw_seq);
+        let name = self.ident(Rule::name)?;
+        let params = self.params(def.end)?;
+        let mut rules = Vec::new();
+        while let Some(r) = self.next_if(Rule::tr_rule, def.end) {
+            rules.push(self.rule(r)?);
+        }
+        Ok(SeqDef {
+            main,
+            name,
+            params,
+            rules,
+            span: self.span(def.start, def.end),
+        })
+    }
 
-fn arg(pair: Pair<'_, Rule>) -> Result<Arg, Diagnostic> {
-    match pair.as_rule() {
-        Rule::number => Ok(Arg::Number(number(&pair)?, span(&pair))),
-        Rule::name => Ok(Arg::Name(ident(pair)?)),
-        other => unreachable!("grammar: unexpected {other:?} as argument"),
+    /// An item's parameter list, if it has one.
+    fn params(&mut self, limit: usize) -> Res<Vec<Ident>> {
+        let Some(list) = self.next_if(Rule::params, limit) else {
+            return Ok(Vec::new());
+        };
+        let mut params = Vec::new();
+        while self.more(list.end) {
+            params.push(self.ident(Rule::name)?);
+        }
+        Ok(params)
+    }
+
+    fn rule(&mut self, r: Tok) -> Res<crate::ast::Rule> {
+        let cond = self.cond(r.end)?;
+        let actions = match self.next_if(Rule::kw_nil, r.end) {
+            Some(nil) => Actions::Nil(nil.start..nil.end),
+            None => {
+                let mut list = Vec::new();
+                while self.more(r.end) {
+                    let t = self.next();
+                    let name = self.name(t)?;
+                    let (args, end) = self.call_args(t)?;
+                    list.push(Action {
+                        name,
+                        args,
+                        span: self.span(t.start, end),
+                    });
+                }
+                Actions::List(list)
+            }
+        };
+        Ok(crate::ast::Rule {
+            cond,
+            actions,
+            span: self.span(r.start, r.end),
+        })
+    }
+
+    /// A name. Keywords are rejected here rather than by a negative lookahead
+    /// in the grammars' `name` rule: where a keyword is meant (`true`, `not`,
+    /// `nil`, ...) the grammars try the keyword first, so a keyword only
+    /// reaches `name` when it is misused, and the lookahead would cost eleven
+    /// string comparisons on every name of every program.
+    fn name(&self, t: Tok) -> Res<Ident> {
+        debug_assert_eq!(t.rule, Rule::name);
+        let text = &self.text[t.start..t.end];
+        if KEYWORDS.contains(&text) {
+            return Err(
+                Diagnostic::error(format!("expected a name, found `{text}`"))
+                    .with_code("E0001")
+                    .with_primary(t.start..t.end, "a keyword")
+                    .with_help(format!(
+                        "`{text}` is a keyword and cannot be used as a name"
+                    )),
+            );
+        }
+        Ok(Ident {
+            span: t.start..t.end,
+            name: text.to_string(),
+        })
+    }
+
+    fn ident(&mut self, rule: Rule) -> Res<Ident> {
+        let t = self.expect(rule);
+        self.name(t)
+    }
+
+    /// The arguments after the name `name`, if any, and where `tr.pest`'s
+    /// `name ~ args?` (a call or an action) ends.
+    fn call_args(&mut self, name: Tok) -> Res<(Vec<Arg>, usize)> {
+        let Some(list) = self.next_if(Rule::args, usize::MAX) else {
+            return Ok((Vec::new(), self.skip(name.end)));
+        };
+        let mut args = Vec::new();
+        while self.more(list.end) {
+            let t = self.next();
+            args.push(self.arg(t)?);
+        }
+        Ok((args, list.end))
+    }
+
+    fn arg(&self, t: Tok) -> Res<Arg> {
+        match t.rule {
+            Rule::number => Ok(Arg::Number(self.number(t)?, t.start..t.end)),
+            Rule::name => Ok(Arg::Name(self.name(t)?)),
+            other => unreachable!("grammar: unexpected {other:?} as argument"),
+        }
+    }
+
+    fn number(&self, t: Tok) -> Res<f64> {
+        let text = &self.text[t.start..t.end];
+        match text.parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            _ => Err(
+                Diagnostic::error(format!("number `{}` is out of range", short(text)))
+                    .with_code("E0003")
+                    .with_primary(t.start..t.end, "too large to represent")
+                    .with_help("numbers must fit in a 64-bit float (at most about 1.8e308)"),
+            ),
+        }
+    }
+
+    /// A condition within `limit`: unaries joined by `&` and, looser, `|`.
+    /// An `Or` or `And` node spans its operands as `tr.pest`'s `cond` and
+    /// `conj` rules do; a single operand is not wrapped.
+    fn cond(&mut self, limit: usize) -> Res<Cond> {
+        let mut or_terms = Vec::new();
+        let mut and_terms = Vec::new();
+        let (mut last, mut last_end) = self.unary()?;
+        let mut conj_start = last.span.start;
+        while let Some(op) = self
+            .next_if(Rule::and_op, limit)
+            .or_else(|| self.next_if(Rule::or_op, limit))
+        {
+            let (next, next_end) = self.unary()?;
+            let prev = std::mem::replace(&mut last, next);
+            if op.rule == Rule::and_op {
+                and_terms.push(prev);
+            } else {
+                or_terms.push(self.conj(&mut and_terms, prev, conj_start, last_end).0);
+                conj_start = last.span.start;
+            }
+            last_end = next_end;
+        }
+        let (conj, conj_end) = self.conj(&mut and_terms, last, conj_start, last_end);
+        if or_terms.is_empty() {
+            return Ok(conj);
+        }
+        let start = or_terms[0].span.start;
+        or_terms.push(conj);
+        Ok(Cond {
+            kind: CondKind::Or(or_terms),
+            span: self.span(start, conj_end),
+        })
+    }
+
+    /// Closes a `&` chain whose last operand is `last` (ending at `end`):
+    /// the node and where `tr.pest`'s `conj` ends. A lone operand's `conj`
+    /// ends after what it skipped looking for a `&`.
+    fn conj(&self, terms: &mut Vec<Cond>, last: Cond, start: usize, end: usize) -> (Cond, usize) {
+        if terms.is_empty() {
+            return (last, self.skip(end));
+        }
+        terms.push(last);
+        let node = Cond {
+            kind: CondKind::And(std::mem::take(terms)),
+            span: self.span(start, end),
+        };
+        (node, end)
+    }
+
+    /// Prefix operators and their operand, and where they end.
+    fn unary(&mut self) -> Res<(Cond, usize)> {
+        let mut ops = Vec::new();
+        let start = self.peek().expect("grammar: a condition").start;
+        while let Some(t) = self.next_if(Rule::prefix_op, usize::MAX) {
+            let op = match self.text.as_bytes()[t.start] {
+                b'!' | b'n' => PrefixOp::Not,
+                b'v' => PrefixOp::Very,
+                _ => PrefixOp::Somewhat,
+            };
+            ops.push((op, t.start..t.end));
+        }
+        let (operand, end) = self.atom()?;
+        if ops.is_empty() {
+            return Ok((operand, end));
+        }
+        let cond = Cond {
+            kind: CondKind::Prefix {
+                ops,
+                operand: Box::new(operand),
+            },
+            span: self.span(start, end),
+        };
+        Ok((cond, end))
+    }
+
+    fn atom(&mut self) -> Res<(Cond, usize)> {
+        let t = self.next();
+        let kind = match t.rule {
+            Rule::paren => CondKind::Paren(Box::new(self.cond(t.end)?)),
+            Rule::kw_true => CondKind::True,
+            Rule::kw_false => CondKind::False,
+            Rule::membership => self.membership(t)?,
+            Rule::number | Rule::name => return self.operand(t),
+            other => unreachable!("grammar: unexpected atom {other:?}"),
+        };
+        let cond = Cond {
+            kind,
+            span: self.span(t.start, t.end),
+        };
+        Ok((cond, t.end))
+    }
+
+    fn membership(&mut self, t: Tok) -> Res<CondKind> {
+        let name = self.expect(Rule::mf_name);
+        let kind = match &self.text[name.start..name.end] {
+            "up" => MfKind::Up,
+            "down" => MfKind::Down,
+            "tri" => MfKind::Tri,
+            _ => MfKind::Trap,
+        };
+        let first = self.next();
+        let value = self.value(first)?.0;
+        let mut params = Vec::new();
+        while self.more(t.end) {
+            let p = self.next();
+            params.push(self.arg(p)?);
+        }
+        if params.len() != kind.arity() {
+            return Err(Diagnostic::error(format!(
+                "`{}` takes a value and {} breakpoints, found {}",
+                kind.name(),
+                kind.arity(),
+                params.len()
+            ))
+            .with_code("E0005")
+            .with_primary(self.span(t.start, t.end), "wrong number of breakpoints")
+            .with_help(mf_help(kind)));
+        }
+        Ok(CondKind::Membership {
+            kind,
+            value,
+            params,
+        })
+    }
+
+    /// A value, alone (a call or a fuzzy constant) or compared, starting
+    /// with `first`; `tr.pest`'s `operand`.
+    fn operand(&mut self, first: Tok) -> Res<(Cond, usize)> {
+        let (value, value_end) = self.value(first)?;
+        if let Some(op) = self.next_if(Rule::cmp_op, usize::MAX) {
+            let op = match &self.text[op.start..op.end] {
+                "<" => CmpOp::Lt,
+                "<=" => CmpOp::Le,
+                ">" => CmpOp::Gt,
+                _ => CmpOp::Ge,
+            };
+            let t = self.next();
+            let threshold = self.arg(t)?;
+            let cond = Cond {
+                kind: CondKind::Compare {
+                    value,
+                    op,
+                    threshold,
+                },
+                span: self.span(first.start, t.end),
+            };
+            return Ok((cond, t.end));
+        }
+        let end = self.skip(value_end);
+        let sp = self.span(first.start, end);
+        let kind = match value {
+            Value::Call(call) => CondKind::Call(call),
+            Value::Number(v, _) => {
+                if !(0.0..=1.0).contains(&v) {
+                    return Err(Diagnostic::error(format!(
+                        "fuzzy constant {} is outside [0, 1]",
+                        &self.text[sp.clone()]
+                    ))
+                    .with_code("E0004")
+                    .with_primary(sp, "a truth value must be between 0 and 1")
+                    .with_help("to compare a number, write a comparison such as `x < 3`"));
+                }
+                CondKind::Constant(v)
+            }
+        };
+        Ok((Cond { kind, span: sp }, end))
+    }
+
+    /// A number or a call starting with `t`, and where it ends.
+    fn value(&mut self, t: Tok) -> Res<(Value, usize)> {
+        match t.rule {
+            Rule::number => Ok((Value::Number(self.number(t)?, t.start..t.end), t.end)),
+            Rule::name => {
+                let name = self.name(t)?;
+                let (args, end) = self.call_args(t)?;
+                let call = Call {
+                    name,
+                    args,
+                    span: self.span(t.start, end),
+                };
+                Ok((Value::Call(call), end))
+            }
+            other => unreachable!("grammar: unexpected value {other:?}"),
+        }
     }
 }
 
-fn number(pair: &Pair<'_, Rule>) -> Result<f64, Diagnostic> {
-    let text = pair.as_str();
-    match text.parse::<f64>() {
-        Ok(v) if v.is_finite() => Ok(v),
-        _ => Err(
-            Diagnostic::error(format!("number `{}` is out of range", short(text)))
-                .with_code("E0003")
-                .with_primary(span(pair), "too large to represent")
-                .with_help("numbers must fit in a 64-bit float (at most about 1.8e308)"),
-        ),
-    }
-}
-
-fn short(text: &str) -> String {
+/// At most 24 characters of `text`, for messages.
+pub(crate) fn short(text: &str) -> String {
     if text.len() > 24 {
         format!("{}...", &text[..20])
     } else {
         text.to_string()
     }
-}
-
-fn cond(pair: Pair<'_, Rule>) -> Result<Cond, Diagnostic> {
-    debug_assert_eq!(pair.as_rule(), Rule::cond);
-    let sp = span(&pair);
-    let operands: Vec<Cond> = pair
-        .into_inner()
-        .filter(|p| p.as_rule() == Rule::conj)
-        .map(conj)
-        .collect::<Result<_, _>>()?;
-    Ok(join(operands, sp, CondKind::Or))
-}
-
-fn conj(pair: Pair<'_, Rule>) -> Result<Cond, Diagnostic> {
-    let sp = span(&pair);
-    let operands: Vec<Cond> = pair
-        .into_inner()
-        .filter(|p| p.as_rule() == Rule::unary)
-        .map(unary)
-        .collect::<Result<_, _>>()?;
-    Ok(join(operands, sp, CondKind::And))
-}
-
-fn join(mut operands: Vec<Cond>, sp: Span, make: fn(Vec<Cond>) -> CondKind) -> Cond {
-    if operands.len() == 1 {
-        operands.pop().expect("one operand")
-    } else {
-        Cond {
-            kind: make(operands),
-            span: sp,
-        }
-    }
-}
-
-fn unary(pair: Pair<'_, Rule>) -> Result<Cond, Diagnostic> {
-    let sp = span(&pair);
-    let mut ops = Vec::new();
-    let mut operand = None;
-    for p in pair.into_inner() {
-        if p.as_rule() == Rule::prefix_op {
-            let op_span = span(&p);
-            let inner = p.into_inner().next().expect("grammar: prefix op");
-            let op = match inner.as_rule() {
-                Rule::not_op => PrefixOp::Not,
-                Rule::kw_very => PrefixOp::Very,
-                Rule::kw_somewhat => PrefixOp::Somewhat,
-                other => unreachable!("grammar: unexpected prefix {other:?}"),
-            };
-            ops.push((op, op_span));
-        } else {
-            operand = Some(atom(p)?);
-        }
-    }
-    let operand = operand.expect("grammar: unary has an operand");
-    if ops.is_empty() {
-        Ok(operand)
-    } else {
-        Ok(Cond {
-            kind: CondKind::Prefix {
-                ops,
-                operand: Box::new(operand),
-            },
-            span: sp,
-        })
-    }
-}
-
-fn atom(pair: Pair<'_, Rule>) -> Result<Cond, Diagnostic> {
-    let sp = span(&pair);
-    let kind = match pair.as_rule() {
-        Rule::paren => {
-            let inner = children(pair).next().expect("grammar: paren holds a cond");
-            CondKind::Paren(Box::new(cond(inner)?))
-        }
-        Rule::kw_true => CondKind::True,
-        Rule::kw_false => CondKind::False,
-        Rule::membership => {
-            let mut it = children(pair);
-            let kind = match it.next().expect("grammar: mf name").as_str() {
-                "up" => MfKind::Up,
-                "down" => MfKind::Down,
-                "tri" => MfKind::Tri,
-                _ => MfKind::Trap,
-            };
-            let value = value(it.next().expect("grammar: mf value"))?;
-            let params = it.map(arg).collect::<Result<Vec<_>, _>>()?;
-            if params.len() != kind.arity() {
-                return Err(Diagnostic::error(format!(
-                    "`{}` takes a value and {} breakpoints, found {}",
-                    kind.name(),
-                    kind.arity(),
-                    params.len()
-                ))
-                .with_code("E0005")
-                .with_primary(sp, "wrong number of breakpoints")
-                .with_help(mf_help(kind)));
-            }
-            CondKind::Membership {
-                kind,
-                value,
-                params,
-            }
-        }
-        Rule::operand => {
-            let text = pair.as_str().trim_end().to_string();
-            let mut it = children(pair);
-            let value = value(it.next().expect("grammar: operand value"))?;
-            match it.next() {
-                Some(op) => {
-                    let op = match op.as_str() {
-                        "<" => CmpOp::Lt,
-                        "<=" => CmpOp::Le,
-                        ">" => CmpOp::Gt,
-                        _ => CmpOp::Ge,
-                    };
-                    let threshold = arg(it.next().expect("grammar: threshold"))?;
-                    CondKind::Compare {
-                        value,
-                        op,
-                        threshold,
-                    }
-                }
-                None => match value {
-                    Value::Call(call) => CondKind::Call(call),
-                    Value::Number(v, _) => {
-                        if !(0.0..=1.0).contains(&v) {
-                            return Err(Diagnostic::error(format!(
-                                "fuzzy constant {} is outside [0, 1]",
-                                text
-                            ))
-                            .with_code("E0004")
-                            .with_primary(sp, "a truth value must be between 0 and 1")
-                            .with_help("to compare a number, write a comparison such as `x < 3`"));
-                        }
-                        CondKind::Constant(v)
-                    }
-                },
-            }
-        }
-        other => unreachable!("grammar: unexpected atom {other:?}"),
-    };
-    Ok(Cond { kind, span: sp })
 }
 
 fn mf_help(kind: MfKind) -> &'static str {
@@ -402,215 +516,214 @@ fn mf_help(kind: MfKind) -> &'static str {
     }
 }
 
-fn value(pair: Pair<'_, Rule>) -> Result<Value, Diagnostic> {
-    let inner = pair.into_inner().next().expect("grammar: value");
-    match inner.as_rule() {
-        Rule::number => Ok(Value::Number(number(&inner)?, span(&inner))),
-        Rule::call => Ok(Value::Call(call(inner)?)),
-        other => unreachable!("grammar: unexpected value {other:?}"),
-    }
-}
-
-fn call(pair: Pair<'_, Rule>) -> Result<Call, Diagnostic> {
-    let sp = span(&pair);
-    let mut it = children(pair);
-    let name = ident(it.next().expect("grammar: call name"))?;
-    let args = match it.next() {
-        Some(a) => args(a)?,
-        None => Vec::new(),
-    };
-    Ok(Call {
-        name,
-        args,
-        span: sp,
-    })
-}
-
-/// Turns pest's error into a diagnostic with a readable "expected" list and a hint.
-fn parse_error(text: &str, err: pest::error::Error<Rule>) -> Diagnostic {
-    use pest::error::{ErrorVariant, InputLocation};
-    let pos = match err.location {
-        InputLocation::Pos(p) => p,
-        InputLocation::Span((s, _)) => s,
-    };
-    let positives = match &err.variant {
-        ErrorVariant::ParsingError { positives, .. } => positives.clone(),
-        ErrorVariant::CustomError { .. } => Vec::new(),
-    };
-    // A missing terminator is what the user most likely forgot; the tokens
-    // that could merely continue the expression are noise next to it.
-    let terminators = [Rule::semi, Rule::arrow, Rule::rparen];
-    let missing: Vec<Rule> = terminators
-        .into_iter()
-        .filter(|r| positives.contains(r))
-        .collect();
-    let shown: &[Rule] = if missing.is_empty() {
-        &positives
-    } else {
-        &missing
-    };
-    let mut expected: Vec<&str> = shown.iter().filter_map(|r| describe(*r)).collect();
-    expected.sort_unstable();
-    expected.dedup();
-    let found = describe_found(text, pos);
-    let message = if expected.is_empty() {
-        format!("unexpected {found}")
-    } else {
-        format!("expected {}, found {found}", or_list(&expected))
-    };
-    // Point just after the previous token when a terminator is missing, as
-    // rustc does: that is where the `;` belongs, not at the next line's start.
-    let before = text[..pos].trim_end().len();
-    let span = if !missing.is_empty() && before < pos {
-        before..before
-    } else {
-        pos..pos + found_len(text, pos)
-    };
-    let label = match missing.first() {
-        Some(_) => format!("expected {} here", or_list(&expected)),
-        None => "unexpected here".to_string(),
-    };
-    let mut d = Diagnostic::error(message)
-        .with_code("E0001")
-        .with_primary(span, label);
-    if let Some(h) = hint(text, pos, &positives) {
-        d = d.with_help(h);
-    }
-    d
-}
-
-fn or_list(items: &[&str]) -> String {
-    match items.len() {
-        0 => String::new(),
-        1 => items[0].to_string(),
-        n => format!("{} or {}", items[..n - 1].join(", "), items[n - 1]),
-    }
-}
-
-fn found_len(text: &str, pos: usize) -> usize {
-    let rest = &text[pos..];
-    let word: usize = rest
-        .char_indices()
-        .take_while(|(_, c)| c.is_ascii_alphanumeric() || *c == '_')
-        .map(|(_, c)| c.len_utf8())
-        .sum();
-    if word > 0 {
-        word
-    } else {
-        rest.chars().next().map_or(0, char::len_utf8)
-    }
-}
-
-fn describe_found(text: &str, pos: usize) -> String {
-    let rest = &text[pos..];
-    match rest.chars().next() {
-        None => "end of file".to_string(),
-        Some(c) if c.is_ascii_alphanumeric() || c == '_' => {
-            format!("`{}`", short(&rest[..found_len(text, pos)]))
-        }
-        Some('\n') => "end of line".to_string(),
-        Some(c) => format!("`{c}`"),
-    }
-}
-
-/// A readable name for a grammar rule in an "expected" list; `None` hides it.
-fn describe(r: Rule) -> Option<&'static str> {
-    Some(match r {
-        Rule::semi => "`;`",
-        Rule::arrow => "`->`",
-        Rule::eq => "`=`",
-        Rule::comma => "`,`",
-        Rule::lparen => "`(`",
-        Rule::rparen => "`)`",
-        Rule::lbrace => "`{`",
-        Rule::rbrace => "`}`",
-        Rule::kw_seq => "`seq`",
-        Rule::kw_pred | Rule::pred_def | Rule::seq_def | Rule::kw_main => {
-            "an item (`pred`, `seq` or `main seq`)"
-        }
-        Rule::tr_rule => "a rule",
-        Rule::cond | Rule::conj | Rule::unary | Rule::prefix_op | Rule::not_op => "a condition",
-        Rule::or_op => "`|`",
-        Rule::and_op => "`&`",
-        Rule::cmp_op => "a comparison",
-        Rule::action | Rule::actions | Rule::kw_nil => "an action",
-        Rule::name | Rule::call => "a name",
-        Rule::number | Rule::value => "a number",
-        Rule::operand => "a condition",
-        Rule::params | Rule::args => "`(`",
-        Rule::EOI => "end of file",
-        Rule::file => "an item (`pred`, `seq` or `main seq`)",
-        Rule::kw_and => "`&`",
-        Rule::kw_or => "`|`",
-        _ => return None,
-    })
-}
-
 const KEYWORDS: &[&str] = &[
     "pred", "seq", "main", "nil", "true", "false", "not", "and", "or", "very", "somewhat",
 ];
 
-/// A hint for the most common mistakes, judged from what pest expected and
-/// the text around the error.
-fn hint(text: &str, pos: usize, positives: &[Rule]) -> Option<String> {
-    let has = |r: Rule| positives.contains(&r);
-    let rest = &text[pos..];
-    let prev = text[..pos].trim_end().chars().last();
-    if rest.starts_with('-')
-        && !rest.starts_with("->")
-        && prev.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_')
-    {
-        return Some("`-` is not allowed in names: write `facing_bar`, not `facing-bar`".into());
-    }
-    if rest.starts_with("/*") {
-        return Some("this comment is never closed: end it with `*/`".into());
-    }
-    if (rest.starts_with('&') && prev == Some('&')) || (rest.starts_with('|') && prev == Some('|'))
-    {
-        return Some("write `&` (or `and`) and `|` (or `or`), not `&&` or `||`".into());
-    }
-    // The statement being parsed: from the last `;` or `{` to the error.
-    let statement = text[..pos].rsplit([';', '{']).next().unwrap_or("");
-    let in_rule = statement.contains("->");
-    if has(Rule::semi) && in_rule && statement.trim_end().ends_with("nil") {
-        return Some("`nil` is the whole action: it cannot be combined with others".into());
-    }
-    if has(Rule::semi) && (has(Rule::comma) || in_rule) {
-        return Some("expected `;` after the rule's action".into());
-    }
-    if has(Rule::arrow) {
-        return Some("a rule is `condition -> action;`: expected `->` after the condition".into());
-    }
-    if has(Rule::rparen) {
-        return Some("close the parenthesis with `)`".into());
-    }
-    if has(Rule::semi) {
-        return Some("expected `;` at the end of the predicate's definition".into());
-    }
-    if prev == Some('{') && rest.starts_with('}') {
-        return Some("a sequence needs at least one rule: `condition -> action;`".into());
-    }
-    if has(Rule::rbrace) {
-        return Some("a sequence's rules end with `}`".into());
-    }
-    if has(Rule::action) || has(Rule::actions) {
-        return Some("after `->` comes `nil`, an action, or actions separated by `,`".into());
-    }
-    if has(Rule::file) {
-        return Some("items are `pred NAME = condition;` and `main? seq NAME { rules }`".into());
-    }
-    if has(Rule::name) && prev.is_some_and(|c| c == 'q') {
-        return Some("a sequence needs a name: `seq NAME { ... }`".into());
-    }
-    if has(Rule::number) || has(Rule::name) {
-        return Some("arguments are numbers or names, separated by `,`".into());
-    }
-    if has(Rule::cond) || has(Rule::unary) {
-        return Some(
-            "a condition is a percept, `true`, `false`, a number in [0, 1], a comparison, \
-             `up`/`down`/`tri`/`trap(...)`, or these joined with `&`, `|`, `!`"
-                .into(),
+#[cfg(test)]
+mod tests {
+    use pest::Parser as _;
+
+    use super::*;
+    use crate::diagnose;
+
+    /// Every `.tr` file of the repository, and mutations of each: deleted
+    /// and repeated stretches, inserted tokens, whitespace and comments.
+    fn corpus() -> Vec<String> {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let mut seeds = Vec::new();
+        let mut dirs = vec![root.join("programs"), root.join("tests")];
+        while let Some(dir) = dirs.pop() {
+            for entry in std::fs::read_dir(dir).expect("a folder") {
+                let path = entry.expect("an entry").path();
+                if path.is_dir() {
+                    dirs.push(path);
+                } else if path.extension().is_some_and(|e| e == "tr") {
+                    seeds.push(std::fs::read_to_string(path).expect("a program"));
+                }
+            }
+        }
+        const TOKENS: &[&str] = &[
+            "(",
+            ")",
+            "->",
+            ";",
+            ",",
+            "=",
+            "{",
+            "}",
+            "&",
+            "|",
+            "!",
+            " and ",
+            " or ",
+            "not ",
+            "very ",
+            "somewhat ",
+            "seq ",
+            "main ",
+            "pred ",
+            "nil",
+            "true",
+            "false",
+            "up(x, ",
+            "tri(",
+            "<",
+            "<=",
+            ">=",
+            "-",
+            "0.5",
+            "2.",
+            "p",
+            "x_1",
+            " ",
+            "\n",
+            "/* c */",
+            "// c\n",
+            "/*",
+            "*/",
+            "/",
+            "é",
+            " \u{a0}",
+        ];
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut below = |n: usize| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state % n.max(1) as u64) as usize
+        };
+        // Comments where `tr.pest`'s spans take them in or leave them out.
+        seeds.push(
+            "pred q(a) = a | (a) /* c */ ;\n\
+             main seq s {\n\
+                 p | (q(x)) /* c */ -> move /* c */ ;\n\
+                 p & true // c\n -> nil;\n\
+                 up(x /* c */, 0, 1) /* c */ | !x /* c */ < 3 -> move(1) /* c */, grab /* c */;\n\
+                 (p) /* c */ & q(p) /* c */ | 0.5 /* c */ -> s2 /* c */;\n\
+             }\n\
+             seq s2 { true -> nil; }\n"
+                .to_string(),
         );
+        let mut out = seeds.clone();
+        for seed in &seeds {
+            for _ in 0..100 {
+                let mut text = seed.clone();
+                for _ in 0..1 + below(3) {
+                    let mut at = below(text.len() + 1);
+                    while !text.is_char_boundary(at) {
+                        at -= 1;
+                    }
+                    let mut to = (at + below(12)).min(text.len());
+                    while !text.is_char_boundary(to) {
+                        to -= 1;
+                    }
+                    match below(3) {
+                        0 => text.replace_range(at..to, ""),
+                        1 => {
+                            let stretch = text[at..to].to_owned();
+                            text.insert_str(at, &stretch);
+                        }
+                        _ => text.insert_str(at, TOKENS[below(TOKENS.len())]),
+                    }
+                }
+                out.push(text);
+            }
+        }
+        out
     }
-    None
+
+    /// What a span of the tree is the span of: a condition, a call or an action.
+    #[derive(Debug, PartialEq, Eq, Hash)]
+    enum Kind {
+        Cond,
+        Call,
+        Action,
+    }
+
+    /// The byte ranges (without trailing whitespace) of `tr.pest`'s pairs
+    /// for conditions, calls and actions.
+    fn full_spans(text: &str) -> std::collections::HashSet<(Kind, Span)> {
+        use diagnose::Rule as F;
+        let pairs = diagnose::TrParser::parse(F::file, text).expect("accepted");
+        pairs
+            .flatten()
+            .filter_map(|p| {
+                let kind = match p.as_rule() {
+                    F::cond
+                    | F::conj
+                    | F::unary
+                    | F::operand
+                    | F::paren
+                    | F::membership
+                    | F::kw_true
+                    | F::kw_false => Kind::Cond,
+                    F::call => Kind::Call,
+                    F::action => Kind::Action,
+                    _ => return None,
+                };
+                let s = p.as_span();
+                Some((kind, s.start()..s.start() + p.as_str().trim_end().len()))
+            })
+            .collect()
+    }
+
+    /// The spans of the tree's conditions, calls and actions.
+    fn tree_spans(file: &File) -> Vec<(Kind, Span)> {
+        let mut out = Vec::new();
+        let mut conds: Vec<&Cond> = Vec::new();
+        for item in &file.items {
+            match item {
+                Item::Pred(p) => conds.push(&p.body),
+                Item::Seq(s) => {
+                    for rule in &s.rules {
+                        conds.push(&rule.cond);
+                        if let Actions::List(actions) = &rule.actions {
+                            out.extend(actions.iter().map(|a| (Kind::Action, a.span.clone())));
+                        }
+                    }
+                }
+            }
+        }
+        while let Some(c) = conds.pop() {
+            out.push((Kind::Cond, c.span.clone()));
+            match &c.kind {
+                CondKind::Or(cs) | CondKind::And(cs) => conds.extend(cs),
+                CondKind::Prefix { operand, .. } => conds.push(operand),
+                CondKind::Paren(inner) => conds.push(inner),
+                CondKind::Membership {
+                    value: Value::Call(call),
+                    ..
+                }
+                | CondKind::Compare {
+                    value: Value::Call(call),
+                    ..
+                }
+                | CondKind::Call(call) => out.push((Kind::Call, call.span.clone())),
+                _ => {}
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn grammars_agree() {
+        let mut accepted = 0;
+        for text in corpus() {
+            let lean = LeanParser::parse(Rule::file, &text).is_ok();
+            let full = diagnose::TrParser::parse(diagnose::Rule::file, &text).is_ok();
+            assert_eq!(
+                lean, full,
+                "tr_lean.pest accepts: {lean}, tr.pest: {full}\n{text}"
+            );
+            if let Ok(file) = parse(&text) {
+                accepted += 1;
+                let spans = full_spans(&text);
+                for span in tree_spans(&file) {
+                    assert!(spans.contains(&span), "{span:?} is not tr.pest's\n{text}");
+                }
+            }
+        }
+        assert!(accepted > 500, "only {accepted} programs accepted");
+    }
 }
