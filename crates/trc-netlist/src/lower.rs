@@ -11,6 +11,7 @@
 //! chain of sub-sequences cannot overflow the stack; condition nesting is
 //! bounded by [`MAX_DEPTH`].
 
+use std::borrow::Cow;
 use std::collections::HashMap;
 use std::rc::Rc;
 
@@ -44,7 +45,21 @@ struct Env<'a> {
     params: &'a [Ident],
     values: Vec<Bound>,
     /// Where this instance or predicate call came from, for error notes.
-    context: Option<String>,
+    context: Option<Context<'a>>,
+}
+
+/// Where an instance or an inlined predicate came from. The note is written
+/// only when an error needs it, not once per instance and predicate call.
+#[derive(Debug, Clone, Copy)]
+enum Context<'a> {
+    /// An instance of `seq`, called by `action` of the rule of block `caller`.
+    Seq {
+        seq: &'a str,
+        caller: BlockId,
+        action: &'a Action,
+    },
+    /// A predicate inlined at `call`.
+    Pred { pred: &'a str, call: &'a Call },
 }
 
 impl Env<'_> {
@@ -56,41 +71,22 @@ impl Env<'_> {
     }
 }
 
-/// The hashable identity of a gate (f64 fields by their bits).
+/// The hashable identity of a leaf with constants (f64 fields by their bits).
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
-enum Key {
+enum Leaf {
     Const(u64),
-    Percept(InputId),
     Member(InputId, u8, [u64; 4]),
     Cmp(InputId, Compare, u64),
-    Not(NodeId),
-    Very(NodeId),
-    Somewhat(NodeId),
-    And(NodeId, NodeId),
-    Or(NodeId, NodeId),
 }
 
-fn key_of(node: &Node) -> Key {
-    match *node {
-        Node::Const(v) => Key::Const(v.to_bits()),
-        Node::Percept(i) => Key::Percept(i),
-        Node::Member(i, m) => {
-            let (tag, p) = match m {
-                Membership::Up(a, b) => (0, [a, b, 0.0, 0.0]),
-                Membership::Down(a, b) => (1, [a, b, 0.0, 0.0]),
-                Membership::Tri(a, b, c) => (2, [a, b, c, 0.0]),
-                Membership::Trap(a, b, c, d) => (3, [a, b, c, d]),
-            };
-            Key::Member(i, tag, p.map(f64::to_bits))
-        }
-        Node::Cmp(i, op, t) => Key::Cmp(i, op, t.to_bits()),
-        Node::Not(a) => Key::Not(a),
-        Node::Very(a) => Key::Very(a),
-        Node::Somewhat(a) => Key::Somewhat(a),
-        Node::And(a, b) => Key::And(a, b),
-        Node::Or(a, b) => Key::Or(a, b),
-    }
-}
+/// The identity of an operator gate: the operator and its operands (0 for
+/// the missing second one). Gates are most of the nodes, so their table
+/// holds 16-byte entries: a large program's table outgrows the caches, and
+/// every lookup of a new gate misses them.
+type GateKey = (u8, NodeId, NodeId);
+
+/// No node yet for this percept.
+const NO_NODE: NodeId = NodeId::MAX;
 
 /// One instance being expanded: the sequence, its bindings, the next rule.
 struct Frame<'a> {
@@ -109,7 +105,10 @@ struct Builder<'a> {
     program: &'a Program<'a>,
     text: &'a str,
     nodes: Vec<Node>,
-    interned: FxHashMap<Key, NodeId>,
+    gates: FxHashMap<GateKey, NodeId>,
+    leaves: FxHashMap<Leaf, NodeId>,
+    /// The `Percept` node of each input, or [`NO_NODE`].
+    percepts: Vec<NodeId>,
     inputs: Vec<Input>,
     input_index: FxHashMap<String, InputId>,
     channels: Vec<Channel>,
@@ -124,23 +123,10 @@ struct Builder<'a> {
 
 /// Lowers a resolved program; `text` is its source, for rule texts in the netlist.
 pub fn lower(program: &Program<'_>, text: &str) -> Result<Netlist, Vec<Diagnostic>> {
-    let mut b = Builder {
-        program,
-        text,
-        nodes: Vec::new(),
-        interned: FxHashMap::default(),
-        inputs: Vec::new(),
-        input_index: FxHashMap::default(),
-        channels: Vec::new(),
-        channel_index: FxHashMap::default(),
-        instances: Vec::new(),
-        blocks: Vec::new(),
-        actions: Vec::new(),
-        pred_memo: FxHashMap::default(),
-        zero: 0,
-        one: 0,
-    };
-    let count = instance_count(program);
+    let Size {
+        instances: count,
+        blocks,
+    } = size(program);
     if count > MAX_INSTANCES as u128 {
         let entry = &program.entry.name;
         let shown = if count == u128::MAX {
@@ -162,6 +148,28 @@ pub fn lower(program: &Program<'_>, text: &str) -> Result<Netlist, Vec<Diagnosti
             .with_help("call the deeply nested sequences from fewer places, or merge their rules"),
         ]);
     }
+    // Sized up front: growing the tables and lists of a large program
+    // rehashes and copies them, and touches fresh pages each time. A rule
+    // makes about six gates (its condition's, `!K`, Quelch, Activate).
+    let blocks = blocks.min(MAX_BLOCKS as u128) as usize;
+    let mut b = Builder {
+        program,
+        text,
+        nodes: Vec::with_capacity(6 * blocks),
+        gates: FxHashMap::with_capacity_and_hasher(6 * blocks, Default::default()),
+        leaves: FxHashMap::default(),
+        percepts: Vec::new(),
+        inputs: Vec::new(),
+        input_index: FxHashMap::default(),
+        channels: Vec::new(),
+        channel_index: FxHashMap::default(),
+        instances: Vec::with_capacity(count as usize),
+        blocks: Vec::with_capacity(blocks),
+        actions: Vec::with_capacity(blocks),
+        pred_memo: FxHashMap::default(),
+        zero: 0,
+        one: 0,
+    };
     b.zero = b.push(Node::Const(0.0));
     b.one = b.push(Node::Const(1.0));
     b.expand().map_err(|d| vec![*d])?;
@@ -182,20 +190,56 @@ pub fn lower(program: &Program<'_>, text: &str) -> Result<Netlist, Vec<Diagnosti
 
 type Res<T> = Result<T, Box<Diagnostic>>;
 
+/// `s` with each run of whitespace made one space, and none at the ends.
 fn collapse_ws(s: &str) -> String {
-    s.split_whitespace().collect::<Vec<_>>().join(" ")
+    let mut out = String::with_capacity(s.len());
+    for word in s.split_whitespace() {
+        if !out.is_empty() {
+            out.push(' ');
+        }
+        out.push_str(word);
+    }
+    out
 }
 
 impl<'a> Builder<'a> {
+    /// The node `node`, added unless an equal one exists.
     fn push(&mut self, node: Node) -> NodeId {
-        let key = key_of(&node);
-        if let Some(&id) = self.interned.get(&key) {
-            return id;
+        let new = self.nodes.len() as NodeId;
+        let mut gate = |op: u8, a: NodeId, b: NodeId| *self.gates.entry((op, a, b)).or_insert(new);
+        let id = match node {
+            Node::Not(a) => gate(0, a, 0),
+            Node::Very(a) => gate(1, a, 0),
+            Node::Somewhat(a) => gate(2, a, 0),
+            Node::And(a, b) => gate(3, a, b),
+            Node::Or(a, b) => gate(4, a, b),
+            Node::Percept(i) => {
+                let slot = &mut self.percepts[i as usize];
+                if *slot == NO_NODE {
+                    *slot = new;
+                }
+                *slot
+            }
+            Node::Const(v) => self.leaf(Leaf::Const(v.to_bits()), new),
+            Node::Member(i, m) => {
+                let (tag, p) = match m {
+                    Membership::Up(a, b) => (0, [a, b, 0.0, 0.0]),
+                    Membership::Down(a, b) => (1, [a, b, 0.0, 0.0]),
+                    Membership::Tri(a, b, c) => (2, [a, b, c, 0.0]),
+                    Membership::Trap(a, b, c, d) => (3, [a, b, c, d]),
+                };
+                self.leaf(Leaf::Member(i, tag, p.map(f64::to_bits)), new)
+            }
+            Node::Cmp(i, op, t) => self.leaf(Leaf::Cmp(i, op, t.to_bits()), new),
+        };
+        if id == new {
+            self.nodes.push(node);
         }
-        let id = self.nodes.len() as NodeId;
-        self.nodes.push(node);
-        self.interned.insert(key, id);
         id
+    }
+
+    fn leaf(&mut self, leaf: Leaf, new: NodeId) -> NodeId {
+        *self.leaves.entry(leaf).or_insert(new)
     }
 
     fn constant(&self, id: NodeId) -> Option<f64> {
@@ -245,31 +289,40 @@ impl<'a> Builder<'a> {
     /// it is then a truth input, since a truth value is also a number and
     /// frames must give it in [0, 1].
     fn input(&mut self, name: &str, args: Vec<ArgValue>, kind: InputKind) -> InputId {
-        let k = key(name, &args);
-        if let Some(&id) = self.input_index.get(&k) {
+        // Without arguments the key is the name: no string to build for a lookup.
+        let k = if args.is_empty() {
+            Cow::Borrowed(name)
+        } else {
+            Cow::Owned(key(name, &args))
+        };
+        if let Some(&id) = self.input_index.get(k.as_ref()) {
             if kind == InputKind::Truth {
                 self.inputs[id as usize].kind = InputKind::Truth;
             }
             return id;
         }
         let id = self.inputs.len() as InputId;
+        let k = k.into_owned();
         self.inputs.push(Input {
             key: k.clone(),
             name: name.to_string(),
             args,
             kind,
         });
+        self.percepts.push(NO_NODE);
         self.input_index.insert(k, id);
         id
     }
 
-    fn channel(&mut self, k: String) -> ChannelId {
-        if let Some(&id) = self.channel_index.get(&k) {
+    fn channel(&mut self, name: &str) -> ChannelId {
+        if let Some(&id) = self.channel_index.get(name) {
             return id;
         }
         let id = self.channels.len() as ChannelId;
-        self.channels.push(Channel { key: k.clone() });
-        self.channel_index.insert(k, id);
+        self.channels.push(Channel {
+            key: name.to_string(),
+        });
+        self.channel_index.insert(name.to_string(), id);
         id
     }
 
@@ -289,21 +342,35 @@ impl<'a> Builder<'a> {
         }
     }
 
-    fn with_context(d: Diagnostic, env: &Env<'_>) -> Box<Diagnostic> {
-        Box::new(match &env.context {
-            Some(c) => d.with_note(c.clone()),
+    fn with_context(&self, d: Diagnostic, env: &Env<'_>) -> Box<Diagnostic> {
+        Box::new(match env.context {
+            Some(Context::Seq {
+                seq,
+                caller,
+                action,
+            }) => d.with_note(format!(
+                "in sequence `{seq}` called by rule `{}` ({})",
+                self.blocks[caller as usize].id,
+                collapse_ws(&self.text[action.span.clone()])
+            )),
+            Some(Context::Pred { pred, call }) => d.with_note(format!(
+                "in predicate `{pred}` used at {}",
+                collapse_ws(&self.text[call.span.clone()])
+            )),
             None => d,
         })
     }
 
     /// A numeric argument: a literal, or a parameter bound to a number.
-    fn number(&self, arg: &Arg, env: &Env<'_>, what: &str) -> Res<f64> {
+    /// `what` names it for the error (built only then).
+    fn number(&self, arg: &Arg, env: &Env<'_>, what: impl FnOnce() -> String) -> Res<f64> {
         let bound = self.subst(arg, env);
         match bound.value {
             ArgValue::Number(v) => Ok(v),
-            ArgValue::Name(n) => Err(Self::with_context(
+            ArgValue::Name(n) => Err(self.with_context(
                 Diagnostic::error(format!(
-                    "expected a number for {what}, but it is bound to `{n}`"
+                    "expected a number for {}, but it is bound to `{n}`",
+                    what()
                 ))
                 .with_code("E0117")
                 .with_primary(arg.span(), "needs a number")
@@ -342,7 +409,7 @@ impl<'a> Builder<'a> {
             let block = self.blocks.len() as BlockId;
             let (action_text, calls) = self.actions_of(rule, &env, block)?;
             self.blocks.push(EisaBlock {
-                id: id.clone(),
+                id,
                 instance,
                 enable,
                 input: k,
@@ -357,6 +424,7 @@ impl<'a> Builder<'a> {
             // Sub-sequence instances are expanded before the next rule, so
             // blocks come in depth-first rule order; pushed in reverse so the
             // first call is expanded first.
+            let id = &self.blocks[block as usize].id;
             let mut frames = Vec::with_capacity(calls.len());
             let mut seen: HashMap<&str, usize> = HashMap::new();
             for (seq, args, action) in calls {
@@ -367,15 +435,14 @@ impl<'a> Builder<'a> {
                 } else {
                     format!("{}#{count}", seq.name.name)
                 };
-                let context = format!(
-                    "in sequence `{}` called by rule `{id}` ({})",
-                    seq.name.name,
-                    collapse_ws(&self.text[action.span.clone()])
-                );
                 let child_env = Env {
                     params: &seq.params,
                     values: args,
-                    context: Some(context),
+                    context: Some(Context::Seq {
+                        seq: &seq.name.name,
+                        caller: block,
+                        action,
+                    }),
                 };
                 let stem = format!("{id}/{segment}");
                 frames.push((seq, child_env, block, stem));
@@ -389,7 +456,7 @@ impl<'a> Builder<'a> {
     }
 
     /// Starts an instance. (The instance limit was checked, with the exact
-    /// count, before expansion began; see [`instance_count`].)
+    /// count, before expansion began; see [`size`].)
     fn new_frame(
         &mut self,
         seq: &'a SeqDef,
@@ -447,8 +514,8 @@ impl<'a> Builder<'a> {
         let text = collapse_ws(&self.text[first..last]);
         let mut calls = Vec::new();
         for action in list {
-            let args: Vec<Bound> = action.args.iter().map(|a| self.subst(a, env)).collect();
             if let Some(seq) = self.program.seq(&action.name.name) {
+                let args = action.args.iter().map(|a| self.subst(a, env)).collect();
                 calls.push((seq, args, action));
                 continue;
             }
@@ -456,11 +523,12 @@ impl<'a> Builder<'a> {
             // substitution) are accepted but select nothing: a world reads one
             // number per channel. At most one number is the value.
             let mut value = None;
-            for (bound, arg) in args.into_iter().zip(&action.args) {
+            for arg in &action.args {
+                let bound = self.subst(arg, env);
                 match bound.value {
                     ArgValue::Number(v) if value.is_none() => value = Some(v),
                     ArgValue::Number(_) => {
-                        return Err(Self::with_context(
+                        return Err(self.with_context(
                             Diagnostic::error(format!(
                                 "primitive action `{}` gets more than one number",
                                 action.name.name
@@ -475,7 +543,7 @@ impl<'a> Builder<'a> {
                     ArgValue::Name(_) => {}
                 }
             }
-            let channel = self.channel(action.name.name.clone());
+            let channel = self.channel(&action.name.name);
             self.actions.push(ActionOutput {
                 block,
                 channel,
@@ -487,7 +555,7 @@ impl<'a> Builder<'a> {
 
     fn cond(&mut self, cond: &'a Cond, env: &Env<'a>, depth: usize) -> Res<NodeId> {
         if depth > MAX_DEPTH {
-            return Err(Self::with_context(
+            return Err(self.with_context(
                 Diagnostic::error(format!(
                     "condition nested more than {MAX_DEPTH} levels deep \
                      (parentheses and predicate calls)"
@@ -535,11 +603,11 @@ impl<'a> Builder<'a> {
                 let mut points = [0.0; 4];
                 for (i, p) in params.iter().enumerate() {
                     points[i] =
-                        self.number(p, env, &format!("a breakpoint of `{}`", kind.name()))?;
+                        self.number(p, env, || format!("a breakpoint of `{}`", kind.name()))?;
                 }
                 let n = kind.arity();
                 if points[..n].windows(2).any(|w| w[0] > w[1]) {
-                    return Err(Self::with_context(
+                    return Err(self.with_context(
                         Diagnostic::error(format!(
                             "the breakpoints of `{}` must not decrease",
                             kind.name()
@@ -570,7 +638,7 @@ impl<'a> Builder<'a> {
                 op,
                 threshold,
             } => {
-                let t = self.number(threshold, env, "a comparison's threshold")?;
+                let t = self.number(threshold, env, || "a comparison's threshold".into())?;
                 let op = match op {
                     CmpOp::Lt => Compare::Lt,
                     CmpOp::Le => Compare::Le,
@@ -599,7 +667,7 @@ impl<'a> Builder<'a> {
             Some(bound) => match &bound.value {
                 ArgValue::Number(v) => {
                     if !(0.0..=1.0).contains(v) {
-                        return Err(Self::with_context(
+                        return Err(self.with_context(
                             Diagnostic::error(format!(
                                 "parameter `{}` is used as a truth value but is bound to {v}",
                                 call.name.name
@@ -613,17 +681,17 @@ impl<'a> Builder<'a> {
                     }
                     return Ok(self.mk(Node::Const(*v)));
                 }
-                ArgValue::Name(n) => (n.clone(), Vec::new(), Some(bound.span.clone())),
+                ArgValue::Name(n) => (n.as_str(), Vec::new(), Some(bound.span.clone())),
             },
             None => {
                 let args: Vec<Bound> = call.args.iter().map(|a| self.subst(a, env)).collect();
-                (call.name.name.clone(), args, None)
+                (call.name.name.as_str(), args, None)
             }
         };
-        if let Some(pred) = self.program.pred(&name) {
+        if let Some(pred) = self.program.pred(name) {
             if pred.params.len() != args.len() {
                 // Only reachable through a parameter bound to a predicate's name.
-                return Err(Self::with_context(
+                return Err(self.with_context(
                     Diagnostic::error(format!(
                         "predicate `{name}` takes {} arguments, but is used through a \
                          parameter without any",
@@ -650,18 +718,17 @@ impl<'a> Builder<'a> {
             let inner = Env {
                 params: &pred.params,
                 values: args,
-                context: Some(format!(
-                    "in predicate `{}` used at {}",
-                    pred.name.name,
-                    collapse_ws(&self.text[call.span.clone()])
-                )),
+                context: Some(Context::Pred {
+                    pred: &pred.name.name,
+                    call,
+                }),
             };
             let id = self.cond(&pred.body, &inner, depth + 1)?;
             self.pred_memo.insert(memo_key, id);
             return Ok(id);
         }
         let values: Vec<ArgValue> = args.into_iter().map(|b| b.value).collect();
-        let input = self.input(&name, values, InputKind::Truth);
+        let input = self.input(name, values, InputKind::Truth);
         Ok(self.mk(Node::Percept(input)))
     }
 
@@ -672,15 +739,15 @@ impl<'a> Builder<'a> {
                 let (name, args) = match env.lookup(&call.name.name) {
                     Some(bound) => match &bound.value {
                         ArgValue::Number(v) => return Ok(Operand::Number(*v)),
-                        ArgValue::Name(n) => (n.clone(), Vec::new()),
+                        ArgValue::Name(n) => (n.as_str(), Vec::new()),
                     },
                     None => (
-                        call.name.name.clone(),
+                        call.name.name.as_str(),
                         call.args.iter().map(|a| self.subst(a, env).value).collect(),
                     ),
                 };
-                if self.program.items.contains_key(name.as_str()) {
-                    return Err(Self::with_context(
+                if self.program.items.contains_key(name) {
+                    return Err(self.with_context(
                         Diagnostic::error(format!("`{name}` is a definition, not a number"))
                             .with_code("E0108")
                             .with_primary(call.span.clone(), "expected a numeric percept")
@@ -690,7 +757,7 @@ impl<'a> Builder<'a> {
                         env,
                     ));
                 }
-                Ok(Operand::Input(self.input(&name, args, InputKind::Number)))
+                Ok(Operand::Input(self.input(name, args, InputKind::Number)))
             }
         }
     }
@@ -703,10 +770,18 @@ enum MemoArg {
     Name(String),
 }
 
-/// How many instances the entry flattens into (saturating), computed over
-/// the call graph without expanding it: `n(s) = 1 + Σ n(callee)` over call sites.
-fn instance_count(program: &Program<'_>) -> u128 {
-    let mut memo: HashMap<&str, u128> = HashMap::new();
+/// How large the flattened program is: its instances and blocks.
+#[derive(Debug, Clone, Copy)]
+struct Size {
+    instances: u128,
+    blocks: u128,
+}
+
+/// How many instances and blocks the entry flattens into (saturating),
+/// computed over the call graph without expanding it: `n(s) = 1 + Σ n(callee)`
+/// and `b(s) = rules(s) + Σ b(callee)` over call sites.
+fn size(program: &Program<'_>) -> Size {
+    let mut memo: HashMap<&str, Size> = HashMap::new();
     fn calls<'p>(program: &Program<'p>, seq: &'p SeqDef) -> Vec<&'p str> {
         let mut out = Vec::new();
         for rule in &seq.rules {
@@ -738,9 +813,14 @@ fn instance_count(program: &Program<'_>) -> u128 {
             .filter(|c| !memo.contains_key(c))
             .collect();
         if pending.is_empty() {
-            let total = callees
-                .iter()
-                .fold(1u128, |acc, c| acc.saturating_add(memo[c]));
+            let own = Size {
+                instances: 1,
+                blocks: seq.rules.len() as u128,
+            };
+            let total = callees.iter().fold(own, |acc, c| Size {
+                instances: acc.instances.saturating_add(memo[c].instances),
+                blocks: acc.blocks.saturating_add(memo[c].blocks),
+            });
             memo.insert(name, total);
             stack.pop();
         } else {
@@ -749,7 +829,10 @@ fn instance_count(program: &Program<'_>) -> u128 {
     }
     memo.get(program.entry.name.name.as_str())
         .copied()
-        .unwrap_or(1)
+        .unwrap_or(Size {
+            instances: 1,
+            blocks: program.entry.rules.len() as u128,
+        })
 }
 
 enum Operand {

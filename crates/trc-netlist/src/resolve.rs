@@ -7,6 +7,10 @@
 
 use std::collections::HashMap;
 
+// Every name of every rule is looked up here, and again in lowering; FxHash
+// is several times faster than SipHash on short names (see `lower`).
+use rustc_hash::FxHashMap;
+
 use trc_diagnostics::{Diagnostic, nearest_names, quote_list};
 use trc_syntax::ast::*;
 
@@ -37,7 +41,7 @@ impl<'a> ItemRef<'a> {
 #[derive(Debug)]
 pub struct Program<'a> {
     pub file: &'a File,
-    pub items: HashMap<&'a str, ItemRef<'a>>,
+    pub items: FxHashMap<&'a str, ItemRef<'a>>,
     pub entry: &'a SeqDef,
 }
 
@@ -61,7 +65,7 @@ impl<'a> Program<'a> {
 /// sequence, else the only sequence.
 pub fn resolve<'a>(file: &'a File, entry: Option<&str>) -> Result<Program<'a>, Vec<Diagnostic>> {
     let mut errors = Vec::new();
-    let mut items: HashMap<&'a str, ItemRef<'a>> = HashMap::new();
+    let mut items: FxHashMap<&'a str, ItemRef<'a>> = FxHashMap::default();
     for item in &file.items {
         let r = match item {
             Item::Pred(p) => ItemRef::Pred(p),
@@ -112,7 +116,7 @@ pub fn resolve<'a>(file: &'a File, entry: Option<&str>) -> Result<Program<'a>, V
 
 fn pick_entry<'a>(
     file: &'a File,
-    items: &HashMap<&'a str, ItemRef<'a>>,
+    items: &FxHashMap<&'a str, ItemRef<'a>>,
     entry: Option<&str>,
     errors: &mut Vec<Diagnostic>,
 ) -> Option<&'a SeqDef> {
@@ -207,7 +211,7 @@ struct Edge<'a> {
 }
 
 struct Checker<'a, 'e> {
-    items: &'e HashMap<&'a str, ItemRef<'a>>,
+    items: &'e FxHashMap<&'a str, ItemRef<'a>>,
     errors: &'e mut Vec<Diagnostic>,
     edges: Vec<Edge<'a>>,
 }
@@ -336,18 +340,23 @@ impl<'a> Checker<'a, '_> {
     }
 
     /// A position that must hold a number: a literal or a parameter.
-    fn number_arg(&mut self, scope: &Scope<'a, '_>, arg: &Arg, what: &str) {
+    /// `what` names it for the error (built only then).
+    fn number_arg(&mut self, scope: &Scope<'a, '_>, arg: &Arg, what: impl FnOnce() -> String) {
         if let Arg::Name(id) = arg
             && !scope.is_param(&id.name)
         {
             self.errors.push(
-                Diagnostic::error(format!("expected a number for {what}, found `{}`", id.name))
-                    .with_code("E0109")
-                    .with_primary(id.span.clone(), "not a number or a parameter")
-                    .with_help(format!(
-                        "write a number such as `1.5`, or declare `{}` as a parameter",
-                        id.name
-                    )),
+                Diagnostic::error(format!(
+                    "expected a number for {}, found `{}`",
+                    what(),
+                    id.name
+                ))
+                .with_code("E0109")
+                .with_primary(id.span.clone(), "not a number or a parameter")
+                .with_help(format!(
+                    "write a number such as `1.5`, or declare `{}` as a parameter",
+                    id.name
+                )),
             );
         }
     }
@@ -406,14 +415,14 @@ impl<'a> Checker<'a, '_> {
             } => {
                 self.value(scope, value);
                 for p in params {
-                    self.number_arg(scope, p, &format!("a breakpoint of `{}`", kind.name()));
+                    self.number_arg(scope, p, || format!("a breakpoint of `{}`", kind.name()));
                 }
             }
             CondKind::Compare {
                 value, threshold, ..
             } => {
                 self.value(scope, value);
-                self.number_arg(scope, threshold, "a comparison's threshold");
+                self.number_arg(scope, threshold, || "a comparison's threshold".into());
             }
             CondKind::Call(call) => {
                 if scope.is_param(&call.name.name) {
@@ -463,7 +472,7 @@ impl Scope<'_, '_> {
 /// Iterative depth-first search, so long call chains cannot overflow the stack.
 fn find_cycles<'a>(
     file: &'a File,
-    items: &HashMap<&'a str, ItemRef<'a>>,
+    items: &FxHashMap<&'a str, ItemRef<'a>>,
     edges: &[Edge<'a>],
     errors: &mut Vec<Diagnostic>,
 ) {
