@@ -50,7 +50,8 @@ struct Row {
     name: String,
     gates: usize,
     netlist: f64,
-    full: f64,
+    /// Every rule evaluated (the chain strategy), whatever `Auto` picked.
+    every: f64,
     interp: f64,
     naive: Option<f64>,
 }
@@ -69,10 +70,10 @@ fn engines(name: String, text: &str, rules: usize, options: EvalOptions) -> Row 
         fast.eval(frame(i));
         black_box(fast.commands());
     });
-    let mut full = FastEvaluator::with_strategy(&netlist, options, Strategy::Full);
-    let full_ns = measure(|i| {
-        full.eval(frame(i));
-        black_box(full.commands());
+    let mut every = FastEvaluator::with_strategy(&netlist, options, Strategy::Chain);
+    let every_ns = measure(|i| {
+        every.eval(frame(i));
+        black_box(every.commands());
     });
     let mut interp = Interpreter::new(&tree, options);
     let interp_ns = measure(|i| {
@@ -90,7 +91,7 @@ fn engines(name: String, text: &str, rules: usize, options: EvalOptions) -> Row 
         name,
         gates: netlist.gate_count(),
         netlist: netlist_ns,
-        full: full_ns,
+        every: every_ns,
         interp: interp_ns,
         naive: naive_ns,
     }
@@ -99,7 +100,7 @@ fn engines(name: String, text: &str, rules: usize, options: EvalOptions) -> Row 
 fn print_rows(title: &str, rows: &[Row]) {
     println!("\n### {title}\n");
     println!(
-        "| program | gates | netlist | (full tape) | interp | naive | interp / netlist | naive / netlist | M gate evals/s |"
+        "| program | gates | netlist | (every rule) | interp | naive | interp / netlist | naive / netlist | M gate evals/s |"
     );
     println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
     for r in rows {
@@ -112,7 +113,7 @@ fn print_rows(title: &str, rows: &[Row]) {
             r.name,
             r.gates,
             fmt_ns(r.netlist),
-            fmt_ns(r.full),
+            fmt_ns(r.every),
             fmt_ns(r.interp),
             naive,
             r.interp / r.netlist,
