@@ -16,19 +16,33 @@ use trc_netlist::{EvalOptions, FastEvaluator, Mode, Strategy, TNorm, frames, res
 
 const NAIVE_MAX_RULES: usize = 10_000;
 
-/// Median nanoseconds per call of `f(i)`.
+/// Median nanoseconds per call of `f(i)`. The clock is read once per batch
+/// of calls that takes about a millisecond, so that reading it (tens of
+/// nanoseconds) does not inflate the figures of nanosecond-scale ticks.
 fn measure(mut f: impl FnMut(usize)) -> f64 {
-    let mut runs = Vec::new();
     let mut i = 0;
+    let mut batch = 1u64;
+    loop {
+        let start = Instant::now();
+        for _ in 0..batch {
+            f(i);
+            i += 1;
+        }
+        if start.elapsed() >= Duration::from_millis(1) || batch >= 1 << 24 {
+            break;
+        }
+        batch *= 2;
+    }
+    let mut runs = Vec::new();
     for _ in 0..5 {
         let start = Instant::now();
         let mut n = 0u64;
         while n == 0 || start.elapsed() < Duration::from_millis(50) {
-            for _ in 0..16 {
+            for _ in 0..batch {
                 f(i);
                 i += 1;
-                n += 1;
             }
+            n += batch;
         }
         runs.push(start.elapsed().as_nanos() as f64 / n as f64);
     }

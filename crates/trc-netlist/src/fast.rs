@@ -422,6 +422,10 @@ impl<'n> FastEvaluator<'n> {
             inputs.len() >= self.netlist.inputs.len(),
             "one value per netlist input"
         );
+        // The table knows no norm: no dispatch for the cheapest tick.
+        if let Plan::Table(table) = &mut self.plan {
+            return table.run(inputs, self.options.cut);
+        }
         let opts = self.options;
         dispatch!(opts, |N, CRISP| self.run::<N, CRISP>(inputs));
     }
