@@ -31,6 +31,9 @@ struct Lut {
     percepts: u32,
     k: u64,
     nk: u64,
+    /// When its leaves are 1 to 4 percepts, their inputs (the last repeated
+    /// to fill four) and the mask of its index bits: read without a loop.
+    quad: Option<([u32; 4], u32)>,
 }
 
 /// What the lazy strategy knows about one rule, stored in walk order (each
@@ -323,6 +326,16 @@ impl Lut {
         threshold: f64,
     ) -> (f64, f64) {
         let mut index = 0;
+        if let Some((quad, mask)) = self.quad {
+            for (j, &input) in quad.iter().enumerate() {
+                index |= ((inputs[input as usize] >= threshold) as u32) << j;
+            }
+            index &= mask;
+            return (
+                bool01(self.k >> index & 1 == 1),
+                bool01(self.nk >> index & 1 == 1),
+            );
+        }
         let (start, mid, end) = (self.leaves.0, self.percepts, self.leaves.1);
         for (j, &(_, input, _)) in leaves[start as usize..mid as usize].iter().enumerate() {
             index |= ((inputs[input as usize] >= threshold) as u32) << j;
@@ -421,11 +434,25 @@ impl Tables {
             let ins = builder.instr(g, &nodes[g as usize])?;
             self.leaves.push((ins.op, ins.a, ins.b));
         }
+        let quad = (1..=4)
+            .contains(&leaves.len())
+            .then_some(())
+            .and_then(|()| {
+                let mut quad = [0u32; 4];
+                for (j, slot) in quad.iter_mut().enumerate() {
+                    match nodes[leaves[j.min(leaves.len() - 1)] as usize] {
+                        Node::Percept(input) => *slot = input,
+                        _ => return None,
+                    }
+                }
+                Some((quad, (1u32 << leaves.len()) - 1))
+            });
         Some(Lut {
             leaves: (start, self.leaves.len() as u32),
             percepts: start + percepts,
             k: kt,
             nk: nkt,
+            quad,
         })
     }
 }
