@@ -1,7 +1,6 @@
 //! Lints over the syntax tree: where goals sit, and what is never used.
 
-use std::collections::HashSet;
-
+use rustc_hash::FxHashMap;
 use trc_diagnostics::Diagnostic;
 use trc_netlist::resolve::Program;
 use trc_syntax::ast::*;
@@ -10,17 +9,26 @@ use trc_syntax::ast::*;
 /// never called, T0006 predicate never used, T0007 parameter never used.
 pub fn lints(program: &Program<'_>) -> Vec<Diagnostic> {
     let mut out = Vec::new();
-    let mut used: HashSet<&str> = HashSet::new();
-    for item in &program.file.items {
-        let (params, names) = match item {
+    let items = &program.file.items;
+    // Names are looked up in small tables (the definitions, one item's
+    // parameters), not collected into sets: a 100 000-rule sequence has
+    // ~400 000 name uses, and hashing them all was a tenth of a compile.
+    let index: FxHashMap<&str, usize> = items
+        .iter()
+        .enumerate()
+        .map(|(i, item)| (item.name().name.as_str(), i))
+        .collect();
+    let mut used = vec![false; items.len()];
+    let mut names = Vec::new();
+    for (i, item) in items.iter().enumerate() {
+        names.clear();
+        let params = match item {
             Item::Pred(p) => {
-                let mut names = Vec::new();
                 cond_names(&p.body, &mut names);
-                (&p.params, names)
+                &p.params
             }
             Item::Seq(s) => {
                 goals(s, &mut out);
-                let mut names = Vec::new();
                 for rule in &s.rules {
                     cond_names(&rule.cond, &mut names);
                     if let Actions::List(actions) = &rule.actions {
@@ -30,29 +38,38 @@ pub fn lints(program: &Program<'_>) -> Vec<Diagnostic> {
                         }
                     }
                 }
-                (&s.params, names)
+                &s.params
             }
         };
-        let own: HashSet<&str> = names.iter().copied().collect();
-        for p in params {
-            if !own.contains(p.name.as_str()) {
-                out.push(
-                    Diagnostic::warning(format!("parameter `{}` is never used", p.name))
-                        .with_code("T0007")
-                        .with_primary(p.span.clone(), "unused parameter")
-                        .with_help("remove it, or use it in a condition or an action's argument"),
-                );
+        let own: FxHashMap<&str, usize> = params
+            .iter()
+            .enumerate()
+            .map(|(j, p)| (p.name.as_str(), j))
+            .collect();
+        let mut param_used = vec![false; params.len()];
+        for name in &names {
+            if let Some(&j) = own.get(name) {
+                param_used[j] = true;
+            }
+            // A definition's own name inside its body is not a use (and
+            // would be recursion, which resolution rejects anyway).
+            if let Some(&d) = index.get(name)
+                && d != i
+            {
+                used[d] = true;
             }
         }
-        // A definition's own name inside its body is not a use (and would be
-        // recursion, which resolution rejects anyway).
-        used.extend(names.into_iter().filter(|n| *n != item.name().name));
-    }
-    for item in &program.file.items {
-        let name = item.name();
-        if used.contains(name.name.as_str()) {
-            continue;
+        for (p, _) in params.iter().zip(&param_used).filter(|(_, u)| !**u) {
+            out.push(
+                Diagnostic::warning(format!("parameter `{}` is never used", p.name))
+                    .with_code("T0007")
+                    .with_primary(p.span.clone(), "unused parameter")
+                    .with_help("remove it, or use it in a condition or an action's argument"),
+            );
         }
+    }
+    for (item, _) in items.iter().zip(&used).filter(|(_, u)| !**u) {
+        let name = item.name();
         match item {
             Item::Seq(s) if !std::ptr::eq(s, program.entry) => out.push(
                 Diagnostic::warning(format!(

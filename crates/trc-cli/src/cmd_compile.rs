@@ -4,14 +4,13 @@ use std::process::ExitCode;
 
 use crate::CmdResult;
 use crate::cli::{CompileArgs, NetlistFormat};
-use crate::program::{load_and_warn, write_output};
+use crate::program::{load_and_warn, write_output_with};
 
 pub fn run(args: &CompileArgs) -> CmdResult {
     let netlist = load_and_warn(&args.program, args.entry.as_deref(), 1.0, args.quiet)?;
-    let text = match args.format {
-        NetlistFormat::Ron => netlist.to_ron(),
-        NetlistFormat::Json => netlist.to_json(),
-    };
-    write_output(args.output.as_deref(), &text)?;
+    write_output_with(args.output.as_deref(), |out| match args.format {
+        NetlistFormat::Ron => netlist.write_ron(out),
+        NetlistFormat::Json => netlist.write_json(out),
+    })?;
     Ok(ExitCode::SUCCESS)
 }

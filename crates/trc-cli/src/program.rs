@@ -110,10 +110,17 @@ pub fn load_and_warn(
 /// Writes `content` to `path` whole or not at all (a temporary file renamed
 /// into place), or to stdout when `path` is `None`.
 pub fn write_output(path: Option<&Path>, content: &str) -> Result<(), Failure> {
+    write_output_with(path, |out| out.write_all(content.as_bytes()))
+}
+
+/// [`write_output`] of what `write` writes, streamed rather than built first.
+pub fn write_output_with(
+    path: Option<&Path>,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), Failure> {
     let Some(path) = path else {
         let mut out = std::io::stdout().lock();
-        return out
-            .write_all(content.as_bytes())
+        return write(&mut out)
             .and_then(|()| out.flush())
             .or_else(ignore_broken_pipe);
     };
@@ -129,7 +136,9 @@ pub fn write_output(path: Option<&Path>, content: &str) -> Result<(), Failure> {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let tmp = dir.join(format!(".{file_name}.trc-{}.tmp", std::process::id()));
-    let result = std::fs::write(&tmp, content).and_then(|()| std::fs::rename(&tmp, path));
+    let result = std::fs::File::create(&tmp)
+        .and_then(|mut file| write(&mut file).and_then(|()| file.flush()))
+        .and_then(|()| std::fs::rename(&tmp, path));
     if let Err(e) = result {
         let _ = std::fs::remove_file(&tmp);
         return Err(fail(e));

@@ -255,20 +255,39 @@ pub struct ActionOutput {
 
 impl Netlist {
     pub fn to_ron(&self) -> String {
+        let mut out = Vec::new();
+        self.write_ron(&mut out).expect("a netlist serialises");
+        String::from_utf8(out).expect("RON is UTF-8")
+    }
+
+    pub fn to_json(&self) -> String {
+        let mut out = Vec::new();
+        self.write_json(&mut out).expect("a netlist serialises");
+        String::from_utf8(out).expect("JSON is UTF-8")
+    }
+
+    /// Writes [`Self::to_ron`]'s text to `out` as it is produced: a
+    /// 100 000-rule netlist is ~50 MB of text, not worth holding.
+    pub fn write_ron(&self, out: impl std::io::Write) -> std::io::Result<()> {
         let config = ron::ser::PrettyConfig::new()
             .depth_limit(2)
             .struct_names(false)
             .separate_tuple_members(false)
             .compact_arrays(false);
-        let mut text = ron::ser::to_string_pretty(self, config).expect("a netlist serialises");
-        text.push('\n');
-        text
+        let mut out = std::io::BufWriter::with_capacity(1 << 16, out);
+        ron::Options::default()
+            .to_io_writer_pretty(&mut out, self, config)
+            .map_err(std::io::Error::other)?;
+        std::io::Write::write_all(&mut out, b"\n")?;
+        std::io::Write::flush(&mut out)
     }
 
-    pub fn to_json(&self) -> String {
-        let mut text = serde_json::to_string_pretty(self).expect("a netlist serialises");
-        text.push('\n');
-        text
+    /// Writes [`Self::to_json`]'s text to `out` as it is produced.
+    pub fn write_json(&self, out: impl std::io::Write) -> std::io::Result<()> {
+        let mut out = std::io::BufWriter::with_capacity(1 << 16, out);
+        serde_json::to_writer_pretty(&mut out, self).map_err(std::io::Error::other)?;
+        std::io::Write::write_all(&mut out, b"\n")?;
+        std::io::Write::flush(&mut out)
     }
 
     /// Reads a netlist written by `trc compile` in either format, and checks
