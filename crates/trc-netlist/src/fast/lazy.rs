@@ -16,7 +16,7 @@ use super::shape::Shape;
 use super::tape::{Instr, Op, TapeBuilder, bool01, exec, leaf};
 use super::{Blender, BlockOutputs, Norm};
 use crate::eval::{EvalOptions, Mode};
-use crate::ir::{Netlist, Node};
+use crate::ir::{Compare, Netlist, Node};
 
 /// A crisp rule's condition becomes a table when it reads at most this many
 /// leaves (a 64-bit word per table).
@@ -31,9 +31,60 @@ struct Lut {
     percepts: u32,
     k: u64,
     nk: u64,
-    /// When its leaves are 1 to 4 percepts, their inputs (the last repeated
-    /// to fill four) and the mask of its index bits: read without a loop.
-    quad: Option<([u32; 4], u32)>,
+    /// When it has 1 to 4 leaves, all percepts or comparisons: read without
+    /// a loop or a branch.
+    quad: Option<Quad>,
+}
+
+/// Up to four leaves, each read as `x ≥ t` on an input, maybe negated: a
+/// percept is `x ≥ cut`; `x > t` is `x ≥ t⁺` (the next float above `t`),
+/// `x < t` is `!(x ≥ t)` and `x ≤ t` is `!(x ≥ t⁺)` (inputs and thresholds
+/// are finite, so these are exact). Slots past the rule's leaves repeat its
+/// last one; `mask` keeps the rule's bits and `neg` flips the negated ones.
+#[derive(Debug, Clone, Copy)]
+struct Quad {
+    input: [u32; 4],
+    t: [f64; 4],
+    neg: u32,
+    mask: u32,
+}
+
+impl Quad {
+    fn new(nodes: &[Node], leaves: &[u32], cut: f64) -> Option<Quad> {
+        if !(1..=4).contains(&leaves.len()) {
+            return None;
+        }
+        let mut q = Quad {
+            input: [0; 4],
+            t: [0.0; 4],
+            neg: 0,
+            mask: (1 << leaves.len()) - 1,
+        };
+        for j in 0..4 {
+            let (input, t, neg) = match nodes[leaves[j.min(leaves.len() - 1)] as usize] {
+                Node::Percept(i) => (i, cut, false),
+                Node::Cmp(i, Compare::Ge, t) => (i, t, false),
+                Node::Cmp(i, Compare::Gt, t) => (i, t.next_up(), false),
+                Node::Cmp(i, Compare::Lt, t) => (i, t, true),
+                Node::Cmp(i, Compare::Le, t) => (i, t.next_up(), true),
+                _ => return None,
+            };
+            q.input[j] = input;
+            q.t[j] = t;
+            q.neg |= (neg as u32) << j;
+        }
+        q.neg &= q.mask;
+        Some(q)
+    }
+
+    #[inline(always)]
+    fn index(&self, inputs: &[f64]) -> u32 {
+        let mut index = 0;
+        for j in 0..4 {
+            index |= ((inputs[self.input[j] as usize] >= self.t[j]) as u32) << j;
+        }
+        (index & self.mask) ^ self.neg
+    }
 }
 
 /// What the lazy strategy knows about one rule, stored in walk order (each
@@ -326,11 +377,8 @@ impl Lut {
         threshold: f64,
     ) -> (f64, f64) {
         let mut index = 0;
-        if let Some((quad, mask)) = self.quad {
-            for (j, &input) in quad.iter().enumerate() {
-                index |= ((inputs[input as usize] >= threshold) as u32) << j;
-            }
-            index &= mask;
+        if let Some(quad) = &self.quad {
+            let index = quad.index(inputs);
             return (
                 bool01(self.k >> index & 1 == 1),
                 bool01(self.nk >> index & 1 == 1),
@@ -434,19 +482,7 @@ impl Tables {
             let ins = builder.instr(g, &nodes[g as usize])?;
             self.leaves.push((ins.op, ins.a, ins.b));
         }
-        let quad = (1..=4)
-            .contains(&leaves.len())
-            .then_some(())
-            .and_then(|()| {
-                let mut quad = [0u32; 4];
-                for (j, slot) in quad.iter_mut().enumerate() {
-                    match nodes[leaves[j.min(leaves.len() - 1)] as usize] {
-                        Node::Percept(input) => *slot = input,
-                        _ => return None,
-                    }
-                }
-                Some((quad, (1u32 << leaves.len()) - 1))
-            });
+        let quad = Quad::new(nodes, &leaves, options.cut);
         Some(Lut {
             leaves: (start, self.leaves.len() as u32),
             percepts: start + percepts,
