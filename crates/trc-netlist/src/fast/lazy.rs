@@ -16,7 +16,7 @@ use super::shape::Shape;
 use super::tape::{Instr, Op, TapeBuilder, bool01, exec, leaf};
 use super::{Blender, BlockOutputs, Norm};
 use crate::eval::{EvalOptions, Mode};
-use crate::ir::{Compare, Netlist, Node};
+use crate::ir::{Compare, Membership, Netlist, Node};
 
 /// A crisp rule's condition becomes a table when it reads at most this many
 /// leaves (a 64-bit word per table).
@@ -67,6 +67,15 @@ impl Quad {
                 Node::Cmp(i, Compare::Gt, t) => (i, t.next_up(), false),
                 Node::Cmp(i, Compare::Lt, t) => (i, t, true),
                 Node::Cmp(i, Compare::Le, t) => (i, t.next_up(), true),
+                // `up` rises and `down` falls monotonically, in floating
+                // point too (rounding is monotone), so after the cut each is
+                // one comparison with the first input at which it changes.
+                Node::Member(i, m @ Membership::Up(..)) => {
+                    (i, first_true(|x| m.eval(x) >= cut), false)
+                }
+                Node::Member(i, m @ Membership::Down(..)) => {
+                    (i, first_true(|x| m.eval(x) < cut), true)
+                }
                 _ => return None,
             };
             q.input[j] = input;
@@ -85,6 +94,36 @@ impl Quad {
         }
         (index & self.mask) ^ self.neg
     }
+}
+
+/// The least finite `x` at which `holds`, a predicate that is false then true
+/// as `x` increases, is true (`+∞` if never): a binary search over the
+/// floats in order, so that `x ≥ first_true(holds)` is `holds(x)` for every
+/// finite `x`, to the last bit.
+fn first_true(holds: impl Fn(f64) -> bool) -> f64 {
+    // Floats in order as integers: negatives reversed below the positives.
+    let key = |x: f64| {
+        let b = x.to_bits();
+        if b >> 63 == 1 { !b } else { b | 1 << 63 }
+    };
+    let float = |k: u64| f64::from_bits(if k >> 63 == 1 { k & !(1 << 63) } else { !k });
+    let (mut lo, mut hi) = (key(f64::MIN), key(f64::MAX));
+    if holds(f64::MIN) {
+        return f64::NEG_INFINITY;
+    }
+    if !holds(f64::MAX) {
+        return f64::INFINITY;
+    }
+    // Invariant: !holds(float(lo)), holds(float(hi)).
+    while hi - lo > 1 {
+        let mid = lo + (hi - lo) / 2;
+        if holds(float(mid)) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    float(hi)
 }
 
 /// What the lazy strategy knows about one rule, stored in walk order (each
@@ -490,5 +529,51 @@ impl Tables {
             nk: nkt,
             quad,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::first_true;
+    use crate::ir::Membership;
+
+    /// `x ≥ first_true(p)` is `p(x)` for monotone `p`, at and around the
+    /// threshold, for the membership functions and cuts the walk tabulates.
+    #[test]
+    fn first_true_is_the_exact_threshold() {
+        let mut seed = 0x5EEDu64;
+        let mut unit = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..2000 {
+            let a = unit() * 4.0 - 2.0;
+            let b = a + unit() * unit() * 3.0;
+            let cut = [1.0, 0.5, unit()][(unit() * 3.0) as usize % 3].max(1e-9);
+            for m in [Membership::Up(a, b), Membership::Down(a, b)] {
+                let holds = |x: f64| match m {
+                    Membership::Up(..) => m.eval(x) >= cut,
+                    _ => m.eval(x) < cut,
+                };
+                let t = first_true(holds);
+                let mut probes = vec![a, b, t, -0.0, 0.0, a - 1.0, b + 1.0];
+                let mut x = t;
+                for _ in 0..4 {
+                    x = x.next_down();
+                    probes.push(x);
+                }
+                let mut x = t;
+                for _ in 0..4 {
+                    x = x.next_up();
+                    probes.push(x);
+                }
+                probes.extend((0..50).map(|_| a - 1.0 + unit() * (b - a + 2.0)));
+                for x in probes.into_iter().filter(|x| x.is_finite()) {
+                    assert_eq!(x >= t, holds(x), "{m:?} cut {cut} at {x} (threshold {t})");
+                }
+            }
+        }
     }
 }
