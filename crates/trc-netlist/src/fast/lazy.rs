@@ -166,9 +166,8 @@ pub(super) struct Lazy {
     lut_leaves: Vec<(Op, u32, u32)>,
     /// One per gate, then the constants 0 and 1.
     pub values: Vec<f64>,
-    /// Whether the goal is the entry's first K (see [`Lazy::goal`]).
-    goal_is_first_k: bool,
-    goal: f64,
+    /// The entry's first block, when the goal is its K (see [`Lazy::goal`]).
+    goal_block: Option<u32>,
     /// Activation per block, and the blocks > 0 in block order.
     pub act: Vec<f64>,
     pub active: Vec<u32>,
@@ -285,8 +284,7 @@ impl Lazy {
                 .collect(),
             entry: shape.inst_ranges[shape.entry as usize],
             lut_leaves: tables.leaves,
-            goal_is_first_k,
-            goal: 0.0,
+            goal_block: goal_is_first_k.then_some(entry_first),
             stack: Vec::with_capacity(shape.inst_ranges.len() + 1),
             values,
             act: vec![0.0; count],
@@ -294,12 +292,12 @@ impl Lazy {
         })
     }
 
-    /// The goal's value in the last tick; `gate` is the netlist's goal.
+    /// The goal's value in the last tick; `gate` is the netlist's goal. When
+    /// it is the entry's first K, it is that rule's activation, `T(1, K) = K`.
     pub fn goal(&self, gate: u32) -> f64 {
-        if self.goal_is_first_k {
-            self.goal
-        } else {
-            self.values[gate as usize]
+        match self.goal_block {
+            Some(b) => self.act[b as usize],
+            None => self.values[gate as usize],
         }
     }
 
@@ -319,13 +317,11 @@ impl Lazy {
             entry,
             lut_leaves,
             values,
-            goal_is_first_k,
-            goal,
             act,
             active,
             stack,
+            ..
         } = self;
-        let mut first = *goal_is_first_k;
         for &b in active.iter() {
             act[b as usize] = 0.0;
         }
@@ -348,20 +344,20 @@ impl Lazy {
             while next < end {
                 let blk = walk[next as usize];
                 next += 1;
-                let (k, nk) = match blk.lut {
-                    Some(lut) => lut.eval(lut_leaves, params, inputs, threshold),
+                let a;
+                (a, e) = match blk.lut {
+                    Some(lut) => {
+                        let (k, nk) = lut.bits(lut_leaves, params, inputs, threshold);
+                        // T(e, 1) = e and T(e, 0) = 0 exactly, for every norm.
+                        (if k { e } else { 0.0 }, if nk { e } else { 0.0 })
+                    }
                     None => {
                         let tape = &cone[blk.tape.0 as usize..blk.tape.1 as usize];
                         exec::<N, CRISP>(tape, params, inputs, values, threshold);
-                        (values[blk.k as usize], values[blk.nk as usize])
+                        let (k, nk) = (values[blk.k as usize], values[blk.nk as usize]);
+                        (N::and(e, k), N::and(e, nk))
                     }
                 };
-                if first {
-                    *goal = k;
-                    first = false;
-                }
-                let a = N::and(e, k);
-                e = N::and(e, nk);
                 if a > 0.0 {
                     act[blk.id as usize] = a;
                     active.push(blk.id);
@@ -408,20 +404,17 @@ impl Lazy {
 impl Lut {
     /// K and !K for this tick's inputs.
     #[inline(always)]
-    fn eval(
+    fn bits(
         &self,
         leaves: &[(Op, u32, u32)],
         params: &[[f64; 4]],
         inputs: &[f64],
         threshold: f64,
-    ) -> (f64, f64) {
+    ) -> (bool, bool) {
         let mut index = 0;
         if let Some(quad) = &self.quad {
             let index = quad.index(inputs);
-            return (
-                bool01(self.k >> index & 1 == 1),
-                bool01(self.nk >> index & 1 == 1),
-            );
+            return (self.k >> index & 1 == 1, self.nk >> index & 1 == 1);
         }
         let (start, mid, end) = (self.leaves.0, self.percepts, self.leaves.1);
         for (j, &(_, input, _)) in leaves[start as usize..mid as usize].iter().enumerate() {
@@ -432,10 +425,7 @@ impl Lut {
                 leaf::<true>(op, inputs[input as usize], params[p as usize], threshold) == 1.0;
             index |= (bit as u32) << (mid - start + j as u32);
         }
-        (
-            bool01(self.k >> index & 1 == 1),
-            bool01(self.nk >> index & 1 == 1),
-        )
+        (self.k >> index & 1 == 1, self.nk >> index & 1 == 1)
     }
 }
 
