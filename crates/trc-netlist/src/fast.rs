@@ -355,7 +355,7 @@ impl<'n> FastEvaluator<'n> {
                 });
                 Plan::Chain {
                     act: vec![0.0; netlist.blocks.len() + 1],
-                    enable: vec![0.0; chain.instances()],
+                    enable: vec![0.0; netlist.instances.len()],
                     tape,
                     chain,
                 }

@@ -204,14 +204,6 @@ impl Chain {
         }
     }
 
-    pub fn instances(&self) -> usize {
-        self.segments
-            .iter()
-            .map(|s| s.inst as usize + 1)
-            .max()
-            .unwrap_or(0)
-    }
-
     /// Walks every chain: `act[b]` for every block, the blended commands.
     /// `act` has one entry per block and a last one that stays 0 (the
     /// padding of [`Rows`]); `enable` one per instance.

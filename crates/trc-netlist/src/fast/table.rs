@@ -14,8 +14,11 @@ use crate::ir::{Netlist, Node};
 
 /// At most this many leaves (a table of 2^12 entries)...
 pub const MAX_LEAVES: usize = 12;
-/// ... and at most this many bytes of table.
+/// ... and at most this many bytes of table ...
 const MAX_BYTES: usize = 1 << 20;
+/// ... and at most this many gate evaluations to build it (a program of many
+/// rules over few percepts would otherwise take seconds to set up).
+const MAX_WORK: usize = 1 << 24;
 
 #[derive(Debug, Clone)]
 pub(super) struct Table {
@@ -60,7 +63,9 @@ impl Table {
         let entries = 1usize << (percepts.len() + leaves.len());
         let channels = netlist.channels.len();
         let words = netlist.blocks.len().div_ceil(64);
-        if entries * (8 * channels + 8 * words + 1) > MAX_BYTES {
+        if entries * (8 * channels + 8 * words + 1) > MAX_BYTES
+            || entries * (nodes.len() + netlist.actions.len()) > MAX_WORK
+        {
             return None;
         }
         let mut table = Table {

@@ -5,6 +5,7 @@
 use super::Norm;
 use crate::ir::{Compare, Membership, Node};
 
+/// Leaves first, then inner gates: [`Op::is_leaf`] relies on the order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 #[repr(u8)]
 pub(super) enum Op {
