@@ -84,6 +84,24 @@ impl TNorm {
     }
 }
 
+/// An inner gate's value (`Not`, `Very`, `Somewhat`, `And`, `Or`) from its
+/// operands' values, or `None` for a leaf: the reference arithmetic, which the
+/// fast evaluator's tables are built with too.
+#[inline]
+pub(crate) fn gate(node: &Node, tnorm: TNorm, value: impl Fn(NodeId) -> f64) -> Option<f64> {
+    Some(match *node {
+        Node::Not(a) => 1.0 - value(a),
+        Node::Very(a) => {
+            let x = value(a);
+            x * x
+        }
+        Node::Somewhat(a) => value(a).sqrt(),
+        Node::And(a, b) => tnorm.and(value(a), value(b)),
+        Node::Or(a, b) => tnorm.or(value(a), value(b)),
+        Node::Const(_) | Node::Percept(_) | Node::Member(..) | Node::Cmp(..) => return None,
+    })
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Blend {
     /// Σ A·v, clamped to [−1, 1].
@@ -181,14 +199,7 @@ impl<'n> Evaluator<'n> {
                         0.0
                     }
                 }
-                Node::Not(a) => 1.0 - self.values[a as usize],
-                Node::Very(a) => {
-                    let x = self.values[a as usize];
-                    x * x
-                }
-                Node::Somewhat(a) => self.values[a as usize].sqrt(),
-                Node::And(a, b) => t.and(self.values[a as usize], self.values[b as usize]),
-                Node::Or(a, b) => t.or(self.values[a as usize], self.values[b as usize]),
+                _ => gate(node, t, |g| self.values[g as usize]).expect("an inner gate"),
             };
             self.values[i] = v;
         }

@@ -12,8 +12,8 @@
 //!   `T(Enable, !K_1, ..., !K_{i-1}, K_i)`: O(n²) per instance.
 //!
 //! Both are built per instance of the netlist (same instances, same block
-//! numbering) from the syntax tree with parameters substituted, sharing
-//! nothing with lowering's gates. Predicates are resolved once per argument
+//! numbering) from the syntax tree with parameters substituted (by the test
+//! oracle's `naive::subst`), sharing nothing with lowering's gates. Predicates are resolved once per argument
 //! list and walked at every use, as an interpreter calls a function.
 
 use std::collections::HashMap;
@@ -24,6 +24,7 @@ use crate::eval::{EvalOptions, Mode, TNorm};
 use crate::fast::{Blender, BlockOutputs, LukasiewiczNorm, MinNorm, Norm, ProductNorm, dispatch};
 use crate::ir::{ArgValue, Compare, EisaBlock, Membership, Netlist, key};
 use crate::lower::MAX_DEPTH;
+use crate::naive::{Env, lookup, number, subst};
 use crate::resolve::Program;
 
 /// One node of a condition tree. `And`/`Or` are n-ary: `(start, len)` into
@@ -64,8 +65,6 @@ pub struct Tree<'n> {
     entry: u32,
     max_rules: usize,
 }
-
-type Env = Vec<(String, ArgValue)>;
 
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 enum MemoArg {
@@ -373,26 +372,6 @@ impl<'a> Build<'a, '_> {
                 }
             },
         })
-    }
-}
-
-fn lookup<'e>(env: &'e Env, name: &str) -> Option<&'e ArgValue> {
-    env.iter().find(|(n, _)| n == name).map(|(_, v)| v)
-}
-
-fn subst(arg: &Arg, env: &Env) -> ArgValue {
-    match arg {
-        Arg::Number(v, _) => ArgValue::Number(*v),
-        Arg::Name(id) => lookup(env, &id.name)
-            .cloned()
-            .unwrap_or_else(|| ArgValue::Name(id.name.clone())),
-    }
-}
-
-fn number(arg: &Arg, env: &Env) -> Result<f64, String> {
-    match subst(arg, env) {
-        ArgValue::Number(v) => Ok(v),
-        ArgValue::Name(n) => Err(format!("`{n}` is not a number")),
     }
 }
 

@@ -17,7 +17,9 @@ use crate::resolve::Program;
 /// A percept frame, keyed as `trc eval` keys percepts.
 pub type Frame = HashMap<String, f64>;
 
-type Env = Vec<(String, ArgValue)>;
+/// A sequence's or predicate's parameters bound to values (shared with the
+/// bench baselines in `interp`, which substitute parameters the same way).
+pub(crate) type Env = Vec<(String, ArgValue)>;
 
 /// Every rule's activation, with its id, in depth-first rule order (the
 /// netlist's block order).
@@ -106,11 +108,11 @@ pub fn activations(
     Ok(out)
 }
 
-fn lookup<'e>(env: &'e Env, name: &str) -> Option<&'e ArgValue> {
+pub(crate) fn lookup<'e>(env: &'e Env, name: &str) -> Option<&'e ArgValue> {
     env.iter().find(|(n, _)| n == name).map(|(_, v)| v)
 }
 
-fn subst(arg: &Arg, env: &Env) -> ArgValue {
+pub(crate) fn subst(arg: &Arg, env: &Env) -> ArgValue {
     match arg {
         Arg::Number(v, _) => ArgValue::Number(*v),
         Arg::Name(id) => lookup(env, &id.name)
@@ -119,7 +121,7 @@ fn subst(arg: &Arg, env: &Env) -> ArgValue {
     }
 }
 
-fn number(arg: &Arg, env: &Env) -> Result<f64, String> {
+pub(crate) fn number(arg: &Arg, env: &Env) -> Result<f64, String> {
     match subst(arg, env) {
         ArgValue::Number(v) => Ok(v),
         ArgValue::Name(n) => Err(format!("`{n}` is not a number")),

@@ -197,7 +197,7 @@ proptest! {
 }
 
 /// A hand-edited netlist whose blocks are not chained as lowering chains them
-/// still evaluates correctly: the lazy strategy declines it.
+/// still evaluates correctly: the lazy and chain strategies decline it.
 #[test]
 fn lazy_declines_a_netlist_of_another_shape() {
     let text = std::fs::read_to_string(concat!(
@@ -209,8 +209,22 @@ fn lazy_declines_a_netlist_of_another_shape() {
     // Rule 3 enabled by rule 1's quelch: skips rule 2's squelch.
     netlist.blocks[2].enable = netlist.blocks[0].quelch;
     let options = EvalOptions::default();
-    let lazy = FastEvaluator::with_strategy(&netlist, options, Strategy::Lazy);
+    let mut lazy = FastEvaluator::with_strategy(&netlist, options, Strategy::Lazy);
     assert!(!lazy.is_lazy());
-    let chain = FastEvaluator::with_strategy(&netlist, options, Strategy::Chain);
+    let mut chain = FastEvaluator::with_strategy(&netlist, options, Strategy::Chain);
     assert!(!chain.is_chained());
+    // What they fall back to computes the hand-edited circuit, as the reference does.
+    let mut reference = Evaluator::new(&netlist, options);
+    let width = netlist.inputs.len();
+    let ring = trc_netlist::frames::frames(&netlist, 64, trc_netlist::frames::SEED);
+    for frame in ring.chunks(width) {
+        reference.eval(frame);
+        for fast in [&mut lazy, &mut chain] {
+            fast.eval(frame);
+            assert_eq!(fast.commands(), reference.commands());
+            for b in 0..netlist.blocks.len() as u32 {
+                assert_eq!(fast.activation(b), reference.activation(b));
+            }
+        }
+    }
 }

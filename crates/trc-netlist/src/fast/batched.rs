@@ -11,9 +11,9 @@
 //! computes itself (see [`super::chain`]) cost nothing here.
 
 use super::Norm;
-use super::tape::{Op, TapeBuilder, bool01, cut};
+use super::tape::{Op, TapeBuilder, cut, inner, leaf};
 use crate::eval::EvalOptions;
-use crate::ir::{Membership, Node};
+use crate::ir::Node;
 
 /// Marks a gate without a slot.
 const NO_SLOT: u32 = u32::MAX;
@@ -220,53 +220,31 @@ impl Batched {
             let b = &self.b[start - base..end - base];
             // Each arm is its own loop over the run, so the operation is a
             // constant in it (the point of batching).
-            macro_rules! leaves {
-                (|$x:ident, $p:ident| $value:expr) => {
-                    for ((d, &i), &j) in dst.iter_mut().zip(a).zip(b) {
-                        let $x = inputs[i as usize];
-                        let $p = params[j as usize];
-                        *d = $value;
+            // One loop per operation, each naming its operation as a constant,
+            // so that `leaf` and `inner` (the per-gate arithmetic the lazy
+            // tapes share) fold to that operation's code: no dispatch inside.
+            macro_rules! runs {
+                (leaves: $($l:ident),*; gates: $($g:ident),*) => {
+                    match run.op {
+                        Op::Percept => unreachable!("percepts are read in place"),
+                        $(Op::$l => {
+                            for ((d, &i), &j) in dst.iter_mut().zip(a).zip(b) {
+                                let (x, p) = (inputs[i as usize], params[j as usize]);
+                                *d = leaf::<CRISP>(Op::$l, x, p, threshold);
+                            }
+                        })*
+                        $(Op::$g => {
+                            for ((d, &i), &j) in dst.iter_mut().zip(a).zip(b) {
+                                *d = inner::<N>(Op::$g, src[i as usize], src[j as usize]);
+                            }
+                        })*
                     }
                 };
             }
-            macro_rules! gates {
-                (|$x:ident, $y:ident| $value:expr) => {
-                    for ((d, &i), &j) in dst.iter_mut().zip(a).zip(b) {
-                        let ($x, $y) = (src[i as usize], src[j as usize]);
-                        *d = $value;
-                    }
-                };
-            }
-            match run.op {
-                Op::Percept => unreachable!("percepts are read in place"),
-                Op::Up => {
-                    leaves!(|x, p| cut::<CRISP>(Membership::Up(p[0], p[1]).eval(x), threshold))
-                }
-                Op::Down => {
-                    leaves!(|x, p| cut::<CRISP>(Membership::Down(p[0], p[1]).eval(x), threshold))
-                }
-                Op::Tri => leaves!(|x, p| cut::<CRISP>(
-                    Membership::Tri(p[0], p[1], p[2]).eval(x),
-                    threshold
-                )),
-                Op::Trap => leaves!(|x, p| cut::<CRISP>(
-                    Membership::Trap(p[0], p[1], p[2], p[3]).eval(x),
-                    threshold
-                )),
-                Op::Lt => leaves!(|x, p| bool01(x < p[0])),
-                Op::Le => leaves!(|x, p| bool01(x <= p[0])),
-                Op::Gt => leaves!(|x, p| bool01(x > p[0])),
-                Op::Ge => leaves!(|x, p| bool01(x >= p[0])),
-                Op::Not => gates!(|x, _y| 1.0 - x),
-                Op::Very => gates!(|x, _y| x * x),
-                Op::Somewhat => gates!(|x, _y| x.sqrt()),
-                Op::And => gates!(|x, y| N::and(x, y)),
-                Op::Or => gates!(|x, y| N::or(x, y)),
-                Op::AndN => gates!(|x, y| N::and(x, 1.0 - y)),
-                Op::AndNN => gates!(|x, y| N::and(1.0 - x, 1.0 - y)),
-                Op::OrN => gates!(|x, y| N::or(x, 1.0 - y)),
-                Op::OrNN => gates!(|x, y| N::or(1.0 - x, 1.0 - y)),
-            }
+            runs!(
+                leaves: Up, Down, Tri, Trap, Lt, Le, Gt, Ge;
+                gates: Not, Very, Somewhat, And, Or, AndN, AndNN, OrN, OrNN
+            );
             start = end;
         }
     }

@@ -15,7 +15,7 @@
 use super::shape::Shape;
 use super::tape::{Instr, Op, TapeBuilder, bool01, exec, leaf};
 use super::{Blender, BlockOutputs, Norm};
-use crate::eval::{EvalOptions, Mode};
+use crate::eval::{EvalOptions, Mode, gate};
 use crate::ir::{Compare, Membership, Netlist, Node};
 
 /// A crisp rule's condition becomes a table when it reads at most this many
@@ -411,11 +411,11 @@ impl Lut {
         inputs: &[f64],
         threshold: f64,
     ) -> (bool, bool) {
-        let mut index = 0;
         if let Some(quad) = &self.quad {
             let index = quad.index(inputs);
             return (self.k >> index & 1 == 1, self.nk >> index & 1 == 1);
         }
+        let mut index = 0;
         let (start, mid, end) = (self.leaves.0, self.percepts, self.leaves.1);
         for (j, &(_, input, _)) in leaves[start as usize..mid as usize].iter().enumerate() {
             index |= ((inputs[input as usize] >= threshold) as u32) << j;
@@ -490,18 +490,11 @@ impl Tables {
                 self.scratch[g as usize] = bool01(index >> j & 1 == 1);
             }
             for &g in &self.cone {
-                let v = |x: u32| self.scratch[x as usize];
-                let value = match nodes[g as usize] {
-                    Node::Const(_) | Node::Percept(_) | Node::Member(..) | Node::Cmp(..) => {
-                        continue;
-                    }
-                    Node::Not(x) => 1.0 - v(x),
-                    Node::Very(x) => v(x) * v(x),
-                    Node::Somewhat(x) => v(x).sqrt(),
-                    Node::And(x, y) => options.tnorm.and(v(x), v(y)),
-                    Node::Or(x, y) => options.tnorm.or(v(x), v(y)),
-                };
-                self.scratch[g as usize] = value;
+                // Leaves hold this index's bits, constants their cut value.
+                let scratch = &self.scratch;
+                if let Some(v) = gate(&nodes[g as usize], options.tnorm, |x| scratch[x as usize]) {
+                    self.scratch[g as usize] = v;
+                }
             }
             kt |= ((self.scratch[k as usize] == 1.0) as u64) << index;
             nkt |= ((self.scratch[nk as usize] == 1.0) as u64) << index;

@@ -9,7 +9,7 @@
 
 use super::Blender;
 use super::tape::{Op, TapeBuilder, bool01, leaf};
-use crate::eval::EvalOptions;
+use crate::eval::{EvalOptions, gate};
 use crate::ir::{Netlist, Node};
 
 /// At most this many leaves (a table of 2^12 entries)...
@@ -88,11 +88,7 @@ impl Table {
                     Node::Percept(_) | Node::Member(..) | Node::Cmp(..) => {
                         bool01(entry >> bit[i] & 1 == 1)
                     }
-                    Node::Not(x) => 1.0 - value(x),
-                    Node::Very(x) => value(x) * value(x),
-                    Node::Somewhat(x) => value(x).sqrt(),
-                    Node::And(x, y) => options.tnorm.and(value(x), value(y)),
-                    Node::Or(x, y) => options.tnorm.or(value(x), value(y)),
+                    _ => gate(node, options.tnorm, value).expect("an inner gate"),
                 };
             }
             blender.start();
