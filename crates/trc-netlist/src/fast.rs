@@ -32,6 +32,7 @@ use crate::ir::*;
 
 mod batched;
 mod chain;
+mod jit;
 mod lazy;
 mod shape;
 pub mod table;
@@ -39,12 +40,25 @@ mod tape;
 
 use batched::Batched;
 use chain::Chain;
+use jit::Jit;
 use lazy::Lazy;
 use shape::Shape;
 use table::Table;
 
-/// `Auto` goes lazy in crisp mode from this many gates on.
+/// `Auto` goes lazy in crisp mode from this many gates on (without the JIT).
 pub const AUTO_LAZY_GATES: usize = 64;
+
+/// `Auto` compiles crisp netlists to machine code up to this many gates
+/// (≈ 33 000 rules). Compiling costs ≈ 10 µs per rule here, linear in the
+/// program; beyond this bound the set-up (≈ 0.35 s) is left to the lazy
+/// walk, which needs none.
+pub const AUTO_JIT_CRISP_GATES: usize = 200_000;
+
+/// `Auto` compiles fuzzy netlists to machine code up to this many gates
+/// (≈ 170 rules). Above it the straight-line code outgrows the instruction
+/// cache, and from ≈ 300 rules on the chain plan's tight loops are faster
+/// (measured side by side with `Strategy::Jit` and `Strategy::NoJit`).
+pub const AUTO_JIT_FUZZY_GATES: usize = 1_024;
 
 /// How [`FastEvaluator`] walks the netlist.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -64,6 +78,12 @@ pub enum Strategy {
     /// Crisp mode with at most [`table::MAX_LEAVES`] leaves: one table
     /// lookup per tick (falls back to `Full` otherwise).
     Table,
+    /// The netlist compiled to machine code (falls back to `Full` when
+    /// Cranelift cannot compile for this host, or for a netlist not in the
+    /// shape `lower` produces).
+    Jit,
+    /// `Auto` without the JIT: what `Auto` chose before it.
+    NoJit,
 }
 
 /// A T-norm and its dual as a type, so the evaluation loop is monomorphised.
@@ -295,6 +315,7 @@ enum Plan {
     },
     Lazy(Lazy),
     Table(Table),
+    Jit(Jit),
 }
 
 /// Evaluates one netlist tick after tick: a drop-in for
@@ -321,15 +342,34 @@ impl<'n> FastEvaluator<'n> {
     pub fn with_strategy(netlist: &'n Netlist, options: EvalOptions, strategy: Strategy) -> Self {
         let crisp = options.mode == Mode::Crisp;
         let table = match strategy {
-            Strategy::Auto | Strategy::Table if crisp => Table::new(netlist, &options),
+            Strategy::Auto | Strategy::NoJit | Strategy::Table if crisp => {
+                Table::new(netlist, &options)
+            }
+            _ => None,
+        };
+        let gates = netlist.gate_count();
+        let jit_gates = if crisp {
+            AUTO_JIT_CRISP_GATES
+        } else {
+            AUTO_JIT_FUZZY_GATES
+        };
+        let jit = match strategy {
+            _ if table.is_some() => None,
+            Strategy::Auto if gates <= jit_gates => {
+                Shape::of(netlist).and_then(|shape| Jit::new(netlist, &shape, &options))
+            }
+            Strategy::Jit => {
+                Shape::of(netlist).and_then(|shape| Jit::new(netlist, &shape, &options))
+            }
             _ => None,
         };
         let strategy = match strategy {
             _ if table.is_some() => Strategy::Table,
+            _ if jit.is_some() => Strategy::Jit,
             // Below a few dozen gates the walk's bookkeeping costs more than
             // the gates it skips (measured on bar_grab.tr).
-            Strategy::Auto if crisp && netlist.gate_count() >= AUTO_LAZY_GATES => Strategy::Lazy,
-            Strategy::Auto => Strategy::Chain,
+            Strategy::Auto | Strategy::NoJit if crisp && gates >= AUTO_LAZY_GATES => Strategy::Lazy,
+            Strategy::Auto | Strategy::NoJit => Strategy::Chain,
             s => s,
         };
         let shape = match strategy {
@@ -338,6 +378,7 @@ impl<'n> FastEvaluator<'n> {
         };
         let plan = match (strategy, shape) {
             _ if table.is_some() => table.map(Plan::Table),
+            _ if jit.is_some() => jit.map(Plan::Jit),
             (Strategy::Lazy, Some(shape)) => Lazy::new(netlist, shape, &options).map(Plan::Lazy),
             (Strategy::Chain, Some(shape)) => Chain::wants(netlist, &shape).map(|wants| {
                 let mut roots = wants.roots.clone();
@@ -379,7 +420,7 @@ impl<'n> FastEvaluator<'n> {
                 tape.values(),
                 tape.slot(netlist.goal).expect("the tape computes the goal"),
             ),
-            Plan::Lazy(_) | Plan::Table(_) => (Vec::new(), netlist.goal),
+            Plan::Lazy(_) | Plan::Table(_) | Plan::Jit(_) => (Vec::new(), netlist.goal),
         };
         FastEvaluator {
             netlist,
@@ -410,6 +451,11 @@ impl<'n> FastEvaluator<'n> {
         matches!(self.plan, Plan::Table(_))
     }
 
+    /// Whether the netlist runs as generated machine code.
+    pub fn is_jit(&self) -> bool {
+        matches!(self.plan, Plan::Jit(_))
+    }
+
     /// Whether the chain strategy is in use.
     pub fn is_chained(&self) -> bool {
         matches!(self.plan, Plan::Chain { .. })
@@ -423,8 +469,11 @@ impl<'n> FastEvaluator<'n> {
             "one value per netlist input"
         );
         // The table knows no norm: no dispatch for the cheapest tick.
-        if let Plan::Table(table) = &mut self.plan {
-            return table.run(inputs, self.options.cut);
+        match &mut self.plan {
+            Plan::Table(table) => return table.run(inputs, self.options.cut),
+            // Norm and mode are compiled into the code.
+            Plan::Jit(jit) => return jit.run(inputs, &self.outputs, &mut self.blender),
+            _ => {}
         }
         let opts = self.options;
         dispatch!(opts, |N, CRISP| self.run::<N, CRISP>(inputs));
@@ -463,6 +512,7 @@ impl<'n> FastEvaluator<'n> {
             }
             Plan::Lazy(lazy) => lazy.run::<N, CRISP>(inputs, threshold, outputs, blender),
             Plan::Table(table) => table.run(inputs, threshold),
+            Plan::Jit(jit) => jit.run(inputs, outputs, blender),
         }
     }
 
@@ -474,6 +524,7 @@ impl<'n> FastEvaluator<'n> {
             Plan::Chain { act, .. } => act[block as usize],
             Plan::Lazy(lazy) => lazy.act[block as usize],
             Plan::Table(table) => table.activation(block),
+            Plan::Jit(jit) => jit.act[block as usize],
         }
     }
 
@@ -481,12 +532,14 @@ impl<'n> FastEvaluator<'n> {
     pub fn active(&self) -> impl Iterator<Item = (&'n EisaBlock, f64)> + '_ {
         let blocks = &self.netlist.blocks;
         let (sparse, dense) = match &self.plan {
-            Plan::Lazy(lazy) => (Some(lazy.active.iter().map(|&b| b as usize)), None),
+            Plan::Lazy(lazy) => (Some(lazy.active.iter()), None),
+            Plan::Jit(jit) if jit.is_crisp() => (Some(jit.fired().iter()), None),
             _ => (None, Some(0..blocks.len())),
         };
         sparse
             .into_iter()
             .flatten()
+            .map(|&b| b as usize)
             .chain(dense.into_iter().flatten())
             .map(move |b| (&blocks[b], self.activation(b as BlockId)))
             .filter(|(_, a)| *a > 0.0)
@@ -497,6 +550,7 @@ impl<'n> FastEvaluator<'n> {
     pub fn commands(&self) -> &[f64] {
         match &self.plan {
             Plan::Table(table) => table.commands(),
+            Plan::Jit(jit) if !jit.is_crisp() => jit.commands(),
             _ => self.blender.commands(),
         }
     }
@@ -507,6 +561,7 @@ impl<'n> FastEvaluator<'n> {
         match &self.plan {
             Plan::Lazy(lazy) => lazy.goal(self.goal),
             Plan::Table(table) => table.goal(),
+            Plan::Jit(jit) => jit.goal(),
             _ => self.values[self.goal as usize],
         }
     }

@@ -49,6 +49,8 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
     let mut lazy = FastEvaluator::with_strategy(&netlist, options, Strategy::Lazy);
     let mut chain = FastEvaluator::with_strategy(&netlist, options, Strategy::Chain);
     let mut table = FastEvaluator::with_strategy(&netlist, options, Strategy::Table);
+    let mut jit = FastEvaluator::with_strategy(&netlist, options, Strategy::Jit);
+    let mut nojit = FastEvaluator::with_strategy(&netlist, options, Strategy::NoJit);
     let leaves = netlist
         .nodes
         .iter()
@@ -68,9 +70,16 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
         "a compiled netlist has the EISA shape\n{}",
         text
     );
+    prop_assert!(
+        jit.is_jit(),
+        "a compiled netlist compiles to code\n{}",
+        text
+    );
     prop_assert_eq!(auto.is_table(), table.is_table());
+    prop_assert_eq!(auto.is_jit(), !table.is_table());
+    prop_assert_eq!(nojit.is_table(), table.is_table());
     prop_assert_eq!(
-        auto.is_lazy(),
+        nojit.is_lazy(),
         mode == Mode::Crisp
             && !table.is_table()
             && netlist.gate_count() >= trc_netlist::fast::AUTO_LAZY_GATES
@@ -80,7 +89,9 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
     for _ in 0..4 {
         let (values, map) = frame(&mut g.rng, &netlist);
         reference.eval(&values);
-        for fast in [&mut auto, &mut full, &mut lazy, &mut chain, &mut table] {
+        for fast in [
+            &mut auto, &mut full, &mut lazy, &mut chain, &mut table, &mut jit, &mut nojit,
+        ] {
             fast.eval(&values);
         }
         interp.eval(&values);
@@ -94,6 +105,8 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
                 ("fast lazy", lazy.activation(b as u32)),
                 ("fast chain", chain.activation(b as u32)),
                 ("fast table", table.activation(b as u32)),
+                ("fast jit", jit.activation(b as u32)),
+                ("fast nojit", nojit.activation(b as u32)),
                 ("interp", interp.activation(b as u32)),
                 ("naive", naive.activation(b as u32)),
             ];
@@ -115,12 +128,14 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
             }
         }
         let want: Vec<f64> = reference.commands().to_vec();
-        let all: [(&str, &[f64]); 7] = [
+        let all: [(&str, &[f64]); 9] = [
             ("fast auto", auto.commands()),
             ("fast full", full.commands()),
             ("fast lazy", lazy.commands()),
             ("fast chain", chain.commands()),
             ("fast table", table.commands()),
+            ("fast jit", jit.commands()),
+            ("fast nojit", nojit.commands()),
             ("interp", interp.commands()),
             ("naive", naive.commands()),
         ];
@@ -139,7 +154,7 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
                 );
             }
         }
-        for fast in [&auto, &full, &lazy, &chain, &table] {
+        for fast in [&auto, &full, &lazy, &chain, &table, &jit, &nojit] {
             prop_assert_eq!(
                 fast.goal().to_bits(),
                 reference.goal().to_bits(),
@@ -226,5 +241,143 @@ fn lazy_declines_a_netlist_of_another_shape() {
                 assert_eq!(fast.activation(b), reference.activation(b));
             }
         }
+    }
+}
+
+/// Compares `fast` with the reference on `frames` random frames: every
+/// activation, command and the goal to the bit. Returns how many frames
+/// activated a block at or after `deep` (so a test can check it reached
+/// what it means to test).
+fn matches_reference(
+    netlist: &trc_netlist::Netlist,
+    options: EvalOptions,
+    fast: &mut FastEvaluator,
+    frames: usize,
+    deep: u32,
+) -> usize {
+    let mut reference = Evaluator::new(netlist, options);
+    let mut rng = common::Rng(7);
+    let mut reached = 0;
+    for f in 0..frames {
+        let (values, _) = frame(&mut rng, netlist);
+        reference.eval(&values);
+        fast.eval(&values);
+        let ctx = format!("{options:?}, frame {f}");
+        for b in 0..netlist.blocks.len() as u32 {
+            assert_eq!(
+                fast.activation(b).to_bits(),
+                reference.activation(b).to_bits(),
+                "block {b}, {ctx}"
+            );
+        }
+        let bits = |c: &[f64]| c.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(fast.commands()), bits(reference.commands()), "{ctx}");
+        assert_eq!(fast.goal().to_bits(), reference.goal().to_bits(), "{ctx}");
+        let got: Vec<&str> = fast.active().map(|(b, _)| b.id.as_str()).collect();
+        let want: Vec<&str> = reference.active().map(|(b, _)| b.id.as_str()).collect();
+        assert_eq!(got, want, "{ctx}");
+        reached +=
+            (deep..netlist.blocks.len() as u32).any(|b| reference.activation(b) > 0.0) as usize;
+    }
+    reached
+}
+
+fn every_option() -> Vec<EvalOptions> {
+    let mut all = Vec::new();
+    for (mode, cut) in [(Mode::Crisp, 1.0), (Mode::Crisp, 0.5), (Mode::Fuzzy, 1.0)] {
+        for tnorm in [TNorm::Min, TNorm::Product, TNorm::Lukasiewicz] {
+            for blend in [Blend::Sum, Blend::Average, Blend::Max] {
+                all.push(EvalOptions {
+                    mode,
+                    tnorm,
+                    blend,
+                    cut,
+                });
+            }
+        }
+    }
+    all
+}
+
+/// Long sequences, whose crisp code is split into groups of rules, with
+/// sub-sequences called from rules in the middle of them: the generated
+/// code agrees with the reference, and the frames reach rules many groups
+/// in.
+#[test]
+fn jit_matches_reference_on_long_sequences() {
+    let mut rng = common::Rng(11);
+    let mut text = String::from("main seq top {\n");
+    for i in 0..300 {
+        let (a, b) = (rng.below(40), rng.below(40));
+        let action = match i % 25 {
+            7 => format!("mid(x{})", rng.below(5)),
+            19 => "move(0.25), mid(x1)".to_string(),
+            _ => ["move(0.5)", "rotate(-1)", "grab", "rotate(0.25)"][i % 4].to_string(),
+        };
+        let cond = match i % 3 {
+            0 => format!("p{a} & p{b}"),
+            1 => format!(
+                "p{a} & p{b} & !(p{} | x{} > 1.5)",
+                rng.below(40),
+                rng.below(5)
+            ),
+            _ => format!("p{a} & very p{b} & up(x{}, -1, 1)", rng.below(5)),
+        };
+        text.push_str(&format!("    {cond} -> {action};\n"));
+    }
+    text.push_str("    true -> rotate;\n}\nseq mid(y) {\n");
+    for i in 0..150 {
+        let (a, b) = (rng.below(40), rng.below(40));
+        text.push_str(&format!(
+            "    p{a} & p{b} & y < 1 -> move({}), grab;\n",
+            i % 3
+        ));
+    }
+    text.push_str("    true -> nil;\n}\n");
+    let netlist = trc_netlist::compile(&text, None).expect("compiles");
+    for options in every_option() {
+        let mut jit = FastEvaluator::with_strategy(&netlist, options, Strategy::Jit);
+        assert!(jit.is_jit(), "{options:?}");
+        // Block 128 is past the second group of the entry's 301 rules.
+        let reached = matches_reference(&netlist, options, &mut jit, 300, 128);
+        assert!(
+            reached >= 10,
+            "only {reached} frames reached block 128, {options:?}"
+        );
+    }
+}
+
+/// Sub-sequences nested hundreds deep: compiled up to the depth bound (the
+/// code calls itself once per level), evaluated by the lazy walk beyond it.
+#[test]
+fn jit_handles_deep_nesting() {
+    for (levels, compiled) in [(200, true), (300, false)] {
+        let mut text = String::new();
+        for i in 0..levels {
+            let main = if i == 0 { "main " } else { "" };
+            text.push_str(&format!(
+                "{main}seq s{i} {{\n    p{} & p{} -> move;\n",
+                i % 17,
+                i % 5
+            ));
+            if i + 1 < levels {
+                text.push_str(&format!("    true -> s{};\n}}\n", i + 1));
+            } else {
+                text.push_str("    true -> rotate;\n}\n");
+            }
+        }
+        let netlist = trc_netlist::compile(&text, None).expect("compiles");
+        let options = EvalOptions::default();
+        let mut jit = FastEvaluator::with_strategy(&netlist, options, Strategy::Jit);
+        assert_eq!(jit.is_jit(), compiled, "{levels} levels");
+        let deep = netlist.blocks.len() as u32 - 4;
+        let reached = matches_reference(&netlist, options, &mut jit, 200, deep);
+        assert!(
+            reached >= 10,
+            "{levels} levels: {reached} frames reached the bottom"
+        );
+        let mut auto = FastEvaluator::new(&netlist, options);
+        assert_eq!(auto.is_jit(), compiled);
+        matches_reference(&netlist, options, &mut auto, 50, 0);
     }
 }

@@ -91,6 +91,7 @@ fn no_allocation_per_tick() {
                     Strategy::Full,
                     Strategy::Chain,
                     Strategy::Lazy,
+                    Strategy::Jit,
                 ] {
                     let mut fast = FastEvaluator::with_strategy(&netlist, options, strategy);
                     let mut interp = Interpreter::new(&tree, options);

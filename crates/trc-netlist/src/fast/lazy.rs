@@ -100,7 +100,7 @@ impl Quad {
 /// as `x` increases, is true (`+∞` if never): a binary search over the
 /// floats in order, so that `x ≥ first_true(holds)` is `holds(x)` for every
 /// finite `x`, to the last bit.
-fn first_true(holds: impl Fn(f64) -> bool) -> f64 {
+pub(super) fn first_true(holds: impl Fn(f64) -> bool) -> f64 {
     // Floats in order as integers: negatives reversed below the positives.
     let key = |x: f64| {
         let b = x.to_bits();

@@ -1,0 +1,921 @@
+//! The JIT strategy: the netlist compiled to machine code with Cranelift, so
+//! that a tick runs no interpreter at all.
+//!
+//! Why generated code: an interpreted tape pays a loop, a dispatch or a
+//! table read per gate, per rule and per channel, which is most of a small
+//! program's tick (bar_grab.tr's fuzzy tick was ≈ 550 instructions on the
+//! chain plan against ≈ 40 for the same logic written in Rust) and most of
+//! a crisp walk's cost per rule. Here every gate is one or two instructions
+//! with its operands in registers, every input index and threshold an
+//! immediate, and the crisp walk a chain of branches.
+//!
+//! - **Fuzzy**: one straight-line block. Gates in index order as they are
+//!   first needed (operands first), each EISA block's `A = T(E, K)` and
+//!   `E' = T(E, !K)` carrying the enable in a register, each action's
+//!   contribution added to its channel's running sum as soon as its block's
+//!   activation is known, then the blend's finish. Everything is written to
+//!   `act` (every block) and `out` (commands, then the goal).
+//! - **Crisp**: every truth value is 0 or 1, so gates are `i8` bits (`&`,
+//!   `|`, `^ 1`; `very` and `somewhat` are the identity on 0 and 1) and the
+//!   walk is code: a rule's bits, then a branch to the next rule or to its
+//!   firing, which records the block (`act[b] = 1`, `active[1 + n++] = b`)
+//!   and calls the sub-sequences it enables. Rules after the first true one
+//!   are never reached. Each instance's chain is split into functions of
+//!   [`GROUP_RULES`] rules (a group returns whether the walk goes on past
+//!   it), because register allocation is superlinear in a function's size;
+//!   so compiling is linear in the program. Within a group a gate computed
+//!   by an earlier rule (whose code dominates the later rules') is reused.
+//!   The blend runs in Rust over the recorded blocks, as for the lazy plan.
+//!
+//! Exactness: every operation is the reference's IEEE operation in the
+//! reference's order (`a < b ? a : b` for min as a compare and a select,
+//! `a + b − ab` as `(a + b) − (a·b)`, memberships as written in
+//! [`Membership::eval`], no fused multiply-add), so the results equal the
+//! reference [`Evaluator`](crate::Evaluator) to the bit; `engines_match`
+//! checks it.
+//!
+//! Safety: the generated code reads `inputs[i]` for input indices `i`
+//! checked against the netlist before compiling ([`fits`]), writes `act[b]`
+//! for the netlist's blocks, `active[0]` and `active[1 + j]` (each block is
+//! recorded at most once per tick: the code has no loops), and `out[c]` for
+//! `c ≤ channels`. [`Jit::run`] hands it buffers of those lengths and
+//! asserts the inputs'. Crisp code calls itself as deep as sub-sequences
+//! nest, at most [`MAX_DEPTH`] frames of a few dozen bytes.
+
+use std::sync::Arc;
+
+use cranelift_codegen::ir::condcodes::FloatCC;
+use cranelift_codegen::ir::{AbiParam, FuncRef, InstBuilder, MemFlagsData, Type, Value, types};
+use cranelift_codegen::settings::{self, Configurable};
+use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
+use cranelift_jit::{JITBuilder, JITModule};
+use cranelift_module::{FuncId, Linkage, Module, default_libcall_names};
+use rustc_hash::FxHashMap;
+
+use super::lazy::first_true;
+use super::shape::Shape;
+use super::{Blender, BlockOutputs};
+use crate::eval::{Blend, EvalOptions, Mode, TNorm};
+use crate::ir::{Compare, Membership, Netlist, Node};
+
+/// `(inputs, act, active, out)`; the tick returns 0, a crisp group whether
+/// the walk goes on past it.
+type TickFn = unsafe extern "C" fn(*const f64, *mut f64, *mut u32, *mut f64) -> usize;
+
+/// The generated code, kept alive (and freed) with the module that owns it.
+struct Code {
+    module: Option<JITModule>,
+    tick: TickFn,
+}
+
+// SAFETY: after `finalize_definitions` the module is never used again but
+// to free its memory in `drop`, which takes `&mut self`; the code itself is
+// immutable and reentrant (it writes only through the pointers it is given),
+// so sharing it between threads, or moving it, is sound.
+unsafe impl Send for Code {}
+unsafe impl Sync for Code {}
+
+impl Drop for Code {
+    fn drop(&mut self) {
+        if let Some(module) = self.module.take() {
+            // SAFETY: every `Jit` holding `tick` holds this `Code` through an
+            // `Arc`, so no one can call it any more.
+            unsafe { module.free_memory() };
+        }
+    }
+}
+
+impl std::fmt::Debug for Code {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Code(..)")
+    }
+}
+
+#[derive(Debug, Clone)]
+pub(super) struct Jit {
+    code: Arc<Code>,
+    crisp: bool,
+    inputs: usize,
+    /// Activation per block (crisp: 1 for the recorded blocks, else 0).
+    pub act: Vec<f64>,
+    /// Crisp: how many blocks fired, then those blocks in block order.
+    active: Vec<u32>,
+    /// Fuzzy: the commands, then (both modes) the goal.
+    out: Vec<f64>,
+}
+
+impl Jit {
+    /// Compiles the netlist, or `None` when it is not in the shape the walk
+    /// relies on, is too large for the code's offsets, or Cranelift fails
+    /// (for instance on a host it does not support).
+    pub fn new(netlist: &Netlist, shape: &Shape, options: &EvalOptions) -> Option<Jit> {
+        let crisp = options.mode == Mode::Crisp;
+        if !ordered(netlist, shape)
+            || !fits(netlist)
+            || (!crisp && netlist.gate_count() > JIT_MAX_FUZZY_GATES)
+        {
+            return None;
+        }
+        let tick = compile(netlist, shape, options)?;
+        let blocks = netlist.blocks.len();
+        Some(Jit {
+            crisp,
+            inputs: netlist.inputs.len(),
+            act: vec![0.0; blocks],
+            active: vec![0; blocks + 1],
+            out: vec![0.0; netlist.channels.len() + 1],
+            code: Arc::new(tick),
+        })
+    }
+
+    #[inline]
+    pub fn run(&mut self, inputs: &[f64], outputs: &BlockOutputs, blender: &mut Blender) {
+        assert!(inputs.len() >= self.inputs, "one value per netlist input");
+        if self.crisp {
+            let n = (self.active[0] as usize).min(self.active.len() - 1);
+            for &b in &self.active[1..1 + n] {
+                self.act[b as usize] = 0.0;
+            }
+        }
+        // SAFETY: the buffers have the lengths the code was compiled for
+        // (see the module's documentation), and `inputs` at least as many
+        // values as the netlist has inputs.
+        unsafe {
+            (self.code.tick)(
+                inputs.as_ptr(),
+                self.act.as_mut_ptr(),
+                self.active.as_mut_ptr(),
+                self.out.as_mut_ptr(),
+            )
+        };
+        if self.crisp {
+            blender.start();
+            for &b in self.fired() {
+                for &(channel, value) in outputs.of(b) {
+                    blender.add(channel as usize, self.act[b as usize], value);
+                }
+            }
+            blender.finish();
+        }
+    }
+
+    pub fn is_crisp(&self) -> bool {
+        self.crisp
+    }
+
+    /// Crisp: the blocks that fired in the last tick, in block order.
+    pub fn fired(&self) -> &[u32] {
+        let n = (self.active[0] as usize).min(self.active.len() - 1);
+        &self.active[1..1 + n]
+    }
+
+    /// Fuzzy: the blended commands of the last tick.
+    pub fn commands(&self) -> &[f64] {
+        &self.out[..self.out.len() - 1]
+    }
+
+    pub fn goal(&self) -> f64 {
+        self.out[self.out.len() - 1]
+    }
+}
+
+/// Blocks numbered depth-first (each instance's blocks ascending, a caller
+/// ending its instance's run of blocks, its callees right after it) and
+/// actions in block order: then the walk meets blocks, and each channel its
+/// contributions, in the reference's order.
+fn ordered(netlist: &Netlist, shape: &Shape) -> bool {
+    super::chain::Chain::wants(netlist, shape).is_some()
+}
+
+/// Every offset the code uses fits its 32-bit displacement, and every input
+/// a gate reads exists (checked here, not only by [`Netlist::validate`]: a
+/// netlist built in code skips that, and generated code has no bounds
+/// checks).
+fn fits(netlist: &Netlist) -> bool {
+    let max = (i32::MAX / 8) as usize;
+    let inputs = netlist.inputs.len();
+    inputs < max
+        && netlist.blocks.len() < max
+        && netlist.channels.len() < max
+        && netlist.nodes.iter().all(|node| match *node {
+            Node::Percept(i) | Node::Member(i, _) | Node::Cmp(i, ..) => (i as usize) < inputs,
+            _ => true,
+        })
+}
+
+/// A crisp walk's code is split into functions of at most this many rules
+/// of one instance: Cranelift's register allocator is superlinear in a
+/// function's size (one function for 10 000 rules took seconds), and a
+/// group this size compiles in well under a millisecond.
+const GROUP_RULES: usize = 64;
+
+/// Fuzzy code is one straight-line function, whose register allocation
+/// grows faster than its size: beyond this many gates it is not compiled
+/// (about 0.2 s here; `Auto` stops at [`super::AUTO_JIT_FUZZY_GATES`]).
+pub const JIT_MAX_FUZZY_GATES: usize = 20_000;
+
+/// Sub-sequences nested deeper than this are not compiled (each level is one
+/// call frame of the generated code, on the ticking thread's stack).
+const MAX_DEPTH: usize = 256;
+
+/// A crisp walk's group: rules `start..end` of instance `inst`'s chain.
+#[derive(Debug, Clone, Copy)]
+struct Group {
+    inst: u32,
+    start: u32,
+    end: u32,
+}
+
+fn compile(netlist: &Netlist, shape: &Shape, options: &EvalOptions) -> Option<Code> {
+    let mut flags = settings::builder();
+    // Crisp code is a rule's compares and a branch, already what it needs to
+    // be: the optimiser gained nothing in ticks on the 10 000-rule bench
+    // programs and doubled the compile time. Fuzzy code (small programs
+    // only, see `JIT_MAX_FUZZY_GATES`) ticks twice as fast optimised, mostly
+    // by sharing constants.
+    let opt = match options.mode {
+        Mode::Crisp => "none",
+        Mode::Fuzzy => "speed",
+    };
+    flags.set("opt_level", opt).ok()?;
+    flags
+        .set(
+            "enable_verifier",
+            if cfg!(debug_assertions) {
+                "true"
+            } else {
+                "false"
+            },
+        )
+        .ok()?;
+    // Crisp code is loads, compares and branches with few values live at
+    // once: the single-pass allocator gives ticks as fast (within noise on
+    // the 10 000-rule bench programs) in about half the compile time.
+    let allocator = match options.mode {
+        Mode::Crisp => "single_pass",
+        Mode::Fuzzy => "backtracking",
+    };
+    flags.set("regalloc_algorithm", allocator).ok()?;
+    flags.set("use_colocated_libcalls", "false").ok()?;
+    flags.set("is_pic", "false").ok()?;
+    let isa = cranelift_native::builder()
+        .ok()?
+        .finish(settings::Flags::new(flags))
+        .ok()?;
+    let mut module = JITModule::new(JITBuilder::with_isa(isa, default_libcall_names()));
+    let built = define(&mut module, netlist, shape, options);
+    let Some(tick) = built.filter(|_| module.finalize_definitions().is_ok()) else {
+        // SAFETY: nothing of this module's code was handed out.
+        unsafe { module.free_memory() };
+        return None;
+    };
+    let raw = module.get_finalized_function(tick);
+    // SAFETY: the function was built with this signature (four pointers in,
+    // one pointer-sized integer out) in the host's default calling
+    // convention, which is `extern "C"`.
+    let tick = unsafe { std::mem::transmute::<*const u8, TickFn>(raw) };
+    Some(Code {
+        module: Some(module),
+        tick,
+    })
+}
+
+/// Declares and defines every function; the tick's id.
+fn define(
+    module: &mut JITModule,
+    netlist: &Netlist,
+    shape: &Shape,
+    options: &EvalOptions,
+) -> Option<FuncId> {
+    let ptr = module.target_config().pointer_type();
+    let frontend = module.target_config();
+    let mut sig = module.make_signature();
+    for _ in 0..4 {
+        sig.params.push(AbiParam::new(ptr));
+    }
+    sig.returns.push(AbiParam::new(ptr));
+    let crisp = options.mode == Mode::Crisp;
+    // Crisp: each instance's chain in groups, `groups[inst_groups[i]..]`.
+    let mut groups = Vec::new();
+    let mut inst_groups = Vec::with_capacity(shape.inst_ranges.len());
+    if crisp {
+        if depth(shape) > MAX_DEPTH {
+            return None;
+        }
+        for inst in 0..shape.inst_ranges.len() {
+            let first = groups.len() as u32;
+            let rules = shape.blocks_of(inst).len() as u32;
+            for start in (0..rules).step_by(GROUP_RULES) {
+                groups.push(Group {
+                    inst: inst as u32,
+                    start,
+                    end: (start + GROUP_RULES as u32).min(rules),
+                });
+            }
+            inst_groups.push((first, groups.len() as u32));
+        }
+    }
+    let tick = module.declare_function("tick", Linkage::Local, &sig).ok()?;
+    let ids: Vec<FuncId> = groups
+        .iter()
+        .map(|_| module.declare_anonymous_function(&sig).ok())
+        .collect::<Option<_>>()?;
+    let mut memo = Memo::new(netlist.nodes.len());
+    let mut ctx = module.make_context();
+    let mut fctx = FunctionBuilderContext::new();
+    // The tick first, then each group.
+    for f in 0..=groups.len() {
+        ctx.func.signature = sig.clone();
+        let group = f.checked_sub(1).map(|g| groups[g]);
+        // The groups this function calls: the callees of its rules (the
+        // entry's, for the tick).
+        let mut calls = FxHashMap::default();
+        let callees: Vec<u32> = match group {
+            None if crisp => vec![shape.entry],
+            None => Vec::new(),
+            Some(g) => shape.blocks_of(g.inst as usize)[g.start as usize..g.end as usize]
+                .iter()
+                .flat_map(|&b| {
+                    let (s, e) = shape.kids[b as usize];
+                    shape.children[s as usize..e as usize].iter().copied()
+                })
+                .collect(),
+        };
+        for inst in callees {
+            let (s, e) = inst_groups[inst as usize];
+            for g in s..e {
+                calls.insert(
+                    g,
+                    module.declare_func_in_func(ids[g as usize], &mut ctx.func),
+                );
+            }
+        }
+        let b = FunctionBuilder::new(&mut ctx.func, &mut fctx);
+        let mut emit = Emit::new(b, netlist, options, ptr, &mut memo, calls, &inst_groups);
+        let ok = match group {
+            None if crisp => emit.crisp_tick(shape),
+            None => emit.fuzzy(shape),
+            Some(g) => emit.crisp_group(shape, g),
+        };
+        let Emit { mut b, .. } = emit;
+        memo.forget(0);
+        if !ok {
+            return None;
+        }
+        b.seal_all_blocks();
+        b.finalize(frontend);
+        let id = group.map_or(tick, |_| ids[f - 1]);
+        module.define_function(id, &mut ctx).ok()?;
+        module.clear_context(&mut ctx);
+    }
+    Some(tick)
+}
+
+/// The depth of the instance tree (the entry alone: 1).
+fn depth(shape: &Shape) -> usize {
+    let mut deepest = 0;
+    let mut todo = vec![(shape.entry, 1usize)];
+    while let Some((inst, d)) = todo.pop() {
+        deepest = deepest.max(d);
+        if deepest > MAX_DEPTH {
+            break;
+        }
+        for &b in shape.blocks_of(inst as usize) {
+            let (s, e) = shape.kids[b as usize];
+            todo.extend(
+                shape.children[s as usize..e as usize]
+                    .iter()
+                    .map(|&c| (c, d + 1)),
+            );
+        }
+    }
+    deepest
+}
+
+/// The gates computed in code that dominates the current position, kept
+/// across functions so that its tables are allocated once.
+struct Memo {
+    memo: Vec<Option<Value>>,
+    /// Gates in the cone being collected.
+    collecting: Vec<bool>,
+    /// Gates memoised, in order, so that a scope can be forgotten.
+    log: Vec<u32>,
+    todo: Vec<u32>,
+    cone: Vec<u32>,
+    /// Gates emitted so far, against `budget` (sharing lost between
+    /// functions could otherwise make code quadratic in a hand-made
+    /// netlist).
+    emitted: usize,
+    budget: usize,
+}
+
+impl Memo {
+    fn new(n: usize) -> Memo {
+        Memo {
+            memo: vec![None; n + 2],
+            collecting: vec![false; n],
+            log: Vec::new(),
+            todo: Vec::new(),
+            cone: Vec::new(),
+            emitted: 0,
+            budget: 4 * n + 1024,
+        }
+    }
+
+    /// Forgets every gate memoised since `mark`.
+    fn forget(&mut self, mark: usize) {
+        for x in self.log.drain(mark..) {
+            self.memo[x as usize] = None;
+        }
+    }
+}
+
+struct Emit<'a, 'f> {
+    b: FunctionBuilder<'f>,
+    nodes: &'a [Node],
+    netlist: &'a Netlist,
+    opts: EvalOptions,
+    ptr: Type,
+    /// The function's parameters: inputs, act, active, out.
+    params: [Value; 4],
+    m: &'a mut Memo,
+    /// Crisp: the group functions this one calls, by group index.
+    calls: FxHashMap<u32, FuncRef>,
+    inst_groups: &'a [(u32, u32)],
+}
+
+impl<'a, 'f> Emit<'a, 'f> {
+    fn new(
+        mut b: FunctionBuilder<'f>,
+        netlist: &'a Netlist,
+        opts: &EvalOptions,
+        ptr: Type,
+        m: &'a mut Memo,
+        calls: FxHashMap<u32, FuncRef>,
+        inst_groups: &'a [(u32, u32)],
+    ) -> Self {
+        let entry = b.create_block();
+        b.append_block_params_for_function_params(entry);
+        b.switch_to_block(entry);
+        let p = b.block_params(entry);
+        let params = [p[0], p[1], p[2], p[3]];
+        Emit {
+            b,
+            nodes: &netlist.nodes,
+            netlist,
+            opts: *opts,
+            ptr,
+            params,
+            m,
+            calls,
+            inst_groups,
+        }
+    }
+
+    fn crisp_mode(&self) -> bool {
+        self.opts.mode == Mode::Crisp
+    }
+
+    fn f64(&mut self, x: f64) -> Value {
+        self.b.ins().f64const(x)
+    }
+
+    fn bit(&mut self, on: bool) -> Value {
+        self.b.ins().iconst(types::I8, on as i64)
+    }
+
+    /// Gate `g`'s value (an `i8` bit in crisp mode, an `f64` in fuzzy), its
+    /// cone emitted first where not already computed; `None` over budget.
+    fn value(&mut self, g: u32) -> Option<Value> {
+        let n = self.nodes.len() as u32;
+        if g >= n {
+            // The virtual constants 0 and 1.
+            let one = g == n + 1;
+            return Some(if self.crisp_mode() {
+                self.bit(one)
+            } else {
+                self.f64(one as u8 as f64)
+            });
+        }
+        if let Some(v) = self.m.memo[g as usize] {
+            return Some(v);
+        }
+        // The gates of the cone not yet computed, operands before users
+        // (nodes are in topological order, so index order).
+        self.m.cone.clear();
+        self.m.todo.push(g);
+        while let Some(x) = self.m.todo.pop() {
+            if x >= n || self.m.memo[x as usize].is_some() {
+                continue;
+            }
+            if std::mem::replace(&mut self.m.collecting[x as usize], true) {
+                continue;
+            }
+            self.m.cone.push(x);
+            self.m.todo.extend(self.nodes[x as usize].operands());
+        }
+        self.m.cone.sort_unstable();
+        for &x in &self.m.cone {
+            self.m.collecting[x as usize] = false;
+        }
+        self.m.emitted += self.m.cone.len();
+        if self.m.emitted > self.m.budget {
+            return None;
+        }
+        for i in 0..self.m.cone.len() {
+            let x = self.m.cone[i];
+            let v = self.gate(x);
+            self.m.memo[x as usize] = Some(v);
+            self.m.log.push(x);
+        }
+        self.m.memo[g as usize]
+    }
+
+    fn operand(&mut self, g: u32) -> Value {
+        let n = self.nodes.len() as u32;
+        if g >= n {
+            return self.value(g).expect("a constant");
+        }
+        self.m.memo[g as usize].expect("operands come first")
+    }
+
+    fn input(&mut self, i: u32) -> Value {
+        let inputs = self.params[0];
+        self.b
+            .ins()
+            .load(types::F64, MemFlagsData::trusted(), inputs, (i * 8) as i32)
+    }
+
+    /// One gate, its operands computed.
+    fn gate(&mut self, g: u32) -> Value {
+        let crisp = self.crisp_mode();
+        let cut = self.opts.cut;
+        match self.nodes[g as usize] {
+            Node::Const(c) => {
+                let c = self.opts.cut(c);
+                if crisp {
+                    self.bit(c == 1.0)
+                } else {
+                    self.f64(c)
+                }
+            }
+            Node::Percept(i) => {
+                let x = self.input(i);
+                if crisp {
+                    let t = self.f64(cut);
+                    self.b.ins().fcmp(FloatCC::GreaterThanOrEqual, x, t)
+                } else {
+                    x
+                }
+            }
+            Node::Member(i, m) => {
+                let x = self.input(i);
+                match (crisp, m) {
+                    // `up` rises and `down` falls monotonically: one compare
+                    // with the input at which the cut value changes.
+                    (true, Membership::Up(..)) => {
+                        let t = self.f64(first_true(|x| m.eval(x) >= cut));
+                        self.b.ins().fcmp(FloatCC::GreaterThanOrEqual, x, t)
+                    }
+                    (true, Membership::Down(..)) => {
+                        let t = self.f64(first_true(|x| m.eval(x) < cut));
+                        self.b.ins().fcmp(FloatCC::LessThan, x, t)
+                    }
+                    (true, _) => {
+                        let v = self.member(m, x);
+                        let t = self.f64(cut);
+                        self.b.ins().fcmp(FloatCC::GreaterThanOrEqual, v, t)
+                    }
+                    (false, _) => self.member(m, x),
+                }
+            }
+            Node::Cmp(i, op, th) => {
+                let x = self.input(i);
+                let t = self.f64(th);
+                let cc = match op {
+                    Compare::Lt => FloatCC::LessThan,
+                    Compare::Le => FloatCC::LessThanOrEqual,
+                    Compare::Gt => FloatCC::GreaterThan,
+                    Compare::Ge => FloatCC::GreaterThanOrEqual,
+                };
+                let bit = self.b.ins().fcmp(cc, x, t);
+                if crisp { bit } else { self.select01(bit) }
+            }
+            Node::Not(a) => {
+                let a = self.operand(a);
+                if crisp {
+                    self.b.ins().bxor_imm_u(a, 1)
+                } else {
+                    let one = self.f64(1.0);
+                    self.b.ins().fsub(one, a)
+                }
+            }
+            Node::Very(a) => {
+                let a = self.operand(a);
+                if crisp { a } else { self.b.ins().fmul(a, a) }
+            }
+            Node::Somewhat(a) => {
+                let a = self.operand(a);
+                if crisp { a } else { self.b.ins().sqrt(a) }
+            }
+            Node::And(a, b) => {
+                let (a, b) = (self.operand(a), self.operand(b));
+                if crisp {
+                    self.b.ins().band(a, b)
+                } else {
+                    self.and(a, b)
+                }
+            }
+            Node::Or(a, b) => {
+                let (a, b) = (self.operand(a), self.operand(b));
+                if crisp {
+                    self.b.ins().bor(a, b)
+                } else {
+                    self.or(a, b)
+                }
+            }
+        }
+    }
+
+    fn select01(&mut self, bit: Value) -> Value {
+        let (one, zero) = (self.f64(1.0), self.f64(0.0));
+        self.b.ins().select(bit, one, zero)
+    }
+
+    fn select_cmp(&mut self, cc: FloatCC, x: Value, y: Value, then: Value, other: Value) -> Value {
+        let c = self.b.ins().fcmp(cc, x, y);
+        self.b.ins().select(c, then, other)
+    }
+
+    /// [`TNorm::and`], operation for operation.
+    fn and(&mut self, a: Value, b: Value) -> Value {
+        match self.opts.tnorm {
+            TNorm::Min => self.select_cmp(FloatCC::LessThan, a, b, a, b),
+            TNorm::Product => self.b.ins().fmul(a, b),
+            TNorm::Lukasiewicz => {
+                let (one, zero) = (self.f64(1.0), self.f64(0.0));
+                let sum = self.b.ins().fadd(a, b);
+                let s = self.b.ins().fsub(sum, one);
+                let r = self.select_cmp(FloatCC::GreaterThan, s, zero, s, zero);
+                let r = self.select_cmp(FloatCC::Equal, b, one, a, r);
+                self.select_cmp(FloatCC::Equal, a, one, b, r)
+            }
+        }
+    }
+
+    /// [`TNorm::or`], operation for operation.
+    fn or(&mut self, a: Value, b: Value) -> Value {
+        match self.opts.tnorm {
+            TNorm::Min => self.select_cmp(FloatCC::GreaterThan, a, b, a, b),
+            TNorm::Product => {
+                let one = self.f64(1.0);
+                let sum = self.b.ins().fadd(a, b);
+                let prod = self.b.ins().fmul(a, b);
+                let r = self.b.ins().fsub(sum, prod);
+                let a1 = self.b.ins().fcmp(FloatCC::Equal, a, one);
+                let b1 = self.b.ins().fcmp(FloatCC::Equal, b, one);
+                let either = self.b.ins().bor(a1, b1);
+                self.b.ins().select(either, one, r)
+            }
+            TNorm::Lukasiewicz => {
+                let one = self.f64(1.0);
+                let s = self.b.ins().fadd(a, b);
+                self.select_cmp(FloatCC::LessThan, s, one, s, one)
+            }
+        }
+    }
+
+    /// [`Membership::eval`], operation for operation.
+    fn member(&mut self, m: Membership, x: Value) -> Value {
+        let one = self.f64(1.0);
+        match m {
+            Membership::Up(a, b) => self.rise(x, a, b),
+            Membership::Down(a, b) => {
+                let r = self.rise(x, a, b);
+                self.b.ins().fsub(one, r)
+            }
+            Membership::Tri(a, b, c) => {
+                let left = self.rise(x, a, b);
+                let r = self.rise(x, b, c);
+                let right = self.b.ins().fsub(one, r);
+                let bv = self.f64(b);
+                let v = self.select_cmp(FloatCC::LessThan, x, bv, left, right);
+                self.select_cmp(FloatCC::Equal, x, bv, one, v)
+            }
+            Membership::Trap(a, b, c, d) => {
+                let left = self.rise(x, a, b);
+                let r = self.rise(x, c, d);
+                let right = self.b.ins().fsub(one, r);
+                let (bv, cv) = (self.f64(b), self.f64(c));
+                let v = self.select_cmp(FloatCC::LessThan, x, bv, left, right);
+                let ge_b = self.b.ins().fcmp(FloatCC::LessThanOrEqual, bv, x);
+                let le_c = self.b.ins().fcmp(FloatCC::LessThanOrEqual, x, cv);
+                let inside = self.b.ins().band(ge_b, le_c);
+                self.b.ins().select(inside, one, v)
+            }
+        }
+    }
+
+    /// `x ≤ a ? 0 : x ≥ b ? 1 : (x − a) / (b − a)`.
+    fn rise(&mut self, x: Value, a: f64, b: f64) -> Value {
+        let (av, bv, width) = (self.f64(a), self.f64(b), self.f64(b - a));
+        let (zero, one) = (self.f64(0.0), self.f64(1.0));
+        let d = self.b.ins().fsub(x, av);
+        let q = self.b.ins().fdiv(d, width);
+        let v = self.select_cmp(FloatCC::GreaterThanOrEqual, x, bv, one, q);
+        self.select_cmp(FloatCC::LessThanOrEqual, x, av, zero, v)
+    }
+
+    fn store_f64(&mut self, v: Value, base: usize, index: usize) {
+        let p = self.params[base];
+        self.b
+            .ins()
+            .store(MemFlagsData::trusted(), v, p, (index * 8) as i32);
+    }
+
+    /// Fuzzy: one straight-line block (see the module's documentation).
+    fn fuzzy(&mut self, shape: &Shape) -> bool {
+        let netlist = self.netlist;
+        let Some(goal) = self.value(netlist.goal) else {
+            return false;
+        };
+        let channels = netlist.channels.len();
+        self.store_f64(goal, 3, channels);
+        let mut owner = vec![0u32; netlist.blocks.len()];
+        for i in 0..shape.inst_ranges.len() {
+            for &b in shape.blocks_of(i) {
+                owner[b as usize] = i as u32;
+            }
+        }
+        // Per instance its running enable; `None` is exactly 1.
+        let mut enable: Vec<Option<Value>> = vec![None; shape.inst_ranges.len()];
+        let mut act: Vec<Option<Value>> = vec![None; netlist.blocks.len()];
+        let zero = self.f64(0.0);
+        let mut cmd = vec![zero; channels];
+        let mut sum_a = vec![zero; channels];
+        let mut best = vec![zero; channels];
+        let mut actions = netlist.actions.iter().peekable();
+        let blend = self.opts.blend;
+        for b in 0..netlist.blocks.len() {
+            let inst = owner[b] as usize;
+            if shape.blocks_of(inst)[0] as usize == b {
+                enable[inst] = netlist.instances[inst]
+                    .caller
+                    .map(|c| act[c as usize].expect("a caller's block comes before its callees"));
+            }
+            let (Some(k), Some(nk)) = (self.value(shape.k[b]), self.value(shape.nk[b])) else {
+                return false;
+            };
+            let (a, e) = match enable[inst] {
+                // T(1, x) = x exactly, for every norm.
+                None => (k, nk),
+                Some(e) => (self.and(e, k), self.and(e, nk)),
+            };
+            enable[inst] = Some(e);
+            act[b] = Some(a);
+            self.store_f64(a, 1, b);
+            while let Some(out) = actions.next_if(|o| o.block as usize == b) {
+                let c = out.channel as usize;
+                let av = if out.value == 1.0 {
+                    // a · 1 = a exactly.
+                    a
+                } else {
+                    let v = self.f64(out.value);
+                    self.b.ins().fmul(a, v)
+                };
+                match blend {
+                    Blend::Sum | Blend::Average => {
+                        cmd[c] = self.b.ins().fadd(cmd[c], av);
+                        if blend == Blend::Average {
+                            sum_a[c] = self.b.ins().fadd(sum_a[c], a);
+                        }
+                    }
+                    Blend::Max => {
+                        let wins = self.b.ins().fcmp(FloatCC::GreaterThan, a, best[c]);
+                        best[c] = self.b.ins().select(wins, a, best[c]);
+                        cmd[c] = self.b.ins().select(wins, av, cmd[c]);
+                    }
+                }
+            }
+        }
+        for (c, &v) in cmd.iter().enumerate() {
+            let v = match blend {
+                // f64::clamp: `x < min ? min : x`, then `x > max ? max : x`.
+                Blend::Sum => {
+                    let (lo, hi) = (self.f64(-1.0), self.f64(1.0));
+                    let v = self.select_cmp(FloatCC::LessThan, v, lo, lo, v);
+                    self.select_cmp(FloatCC::GreaterThan, v, hi, hi, v)
+                }
+                Blend::Average => {
+                    let q = self.b.ins().fdiv(v, sum_a[c]);
+                    self.select_cmp(FloatCC::GreaterThan, sum_a[c], zero, q, zero)
+                }
+                Blend::Max => v,
+            };
+            self.store_f64(v, 3, c);
+        }
+        let none = self.b.ins().iconst(self.ptr, 0);
+        self.b.ins().return_(&[none]);
+        true
+    }
+
+    /// Crisp, the tick: the goal, then the entry's walk.
+    fn crisp_tick(&mut self, shape: &Shape) -> bool {
+        let netlist = self.netlist;
+        let Some(goal) = self.value(netlist.goal) else {
+            return false;
+        };
+        let goal = self.select01(goal);
+        self.store_f64(goal, 3, netlist.channels.len());
+        let zero = self.b.ins().iconst(types::I32, 0);
+        let active = self.params[2];
+        self.b.ins().store(MemFlagsData::trusted(), zero, active, 0);
+        self.call_instance(shape.entry);
+        let none = self.b.ins().iconst(self.ptr, 0);
+        self.b.ins().return_(&[none]);
+        true
+    }
+
+    /// Crisp, one group of an instance's rules, entered with the enable on:
+    /// returns 1 when the walk goes on past its last rule, else 0.
+    fn crisp_group(&mut self, shape: &Shape, group: Group) -> bool {
+        let nodes = self.nodes;
+        let rules = &shape.blocks_of(group.inst as usize)[group.start as usize..group.end as usize];
+        let stop = self.b.create_block();
+        for &blk in rules {
+            let (k, nk) = (shape.k[blk as usize], shape.nk[blk as usize]);
+            let Some(kv) = self.value(k) else {
+                return false;
+            };
+            let fire = self.b.create_block();
+            let rest = self.b.create_block();
+            // Usually !K is Not(K): fired means stop, else go on.
+            let after_fire = if nodes.get(nk as usize) == Some(&Node::Not(k)) {
+                self.b.ins().brif(kv, fire, &[], rest, &[]);
+                stop
+            } else {
+                let Some(nkv) = self.value(nk) else {
+                    return false;
+                };
+                let cont = self.b.create_block();
+                self.b.ins().brif(kv, fire, &[], cont, &[]);
+                self.b.switch_to_block(cont);
+                self.b.ins().brif(nkv, rest, &[], stop, &[]);
+                cont
+            };
+            self.b.switch_to_block(fire);
+            self.record(blk);
+            let (start, end) = shape.kids[blk as usize];
+            for &kid in &shape.children[start as usize..end as usize] {
+                self.call_instance(kid);
+            }
+            self.b.ins().jump(after_fire, &[]);
+            self.b.switch_to_block(rest);
+        }
+        let on = self.b.ins().iconst(self.ptr, 1);
+        self.b.ins().return_(&[on]);
+        self.b.switch_to_block(stop);
+        let off = self.b.ins().iconst(self.ptr, 0);
+        self.b.ins().return_(&[off]);
+        true
+    }
+
+    /// Calls instance `inst`'s groups in turn while each says to go on; the
+    /// code continues after them in a new block.
+    fn call_instance(&mut self, inst: u32) {
+        let (start, end) = self.inst_groups[inst as usize];
+        let after = self.b.create_block();
+        for g in start..end {
+            let f = self.calls[&g];
+            let call = self.b.ins().call(f, &self.params);
+            let on = self.b.inst_results(call)[0];
+            if g + 1 < end {
+                let next = self.b.create_block();
+                self.b.ins().brif(on, next, &[], after, &[]);
+                self.b.switch_to_block(next);
+            } else {
+                self.b.ins().jump(after, &[]);
+            }
+        }
+        if start == end {
+            self.b.ins().jump(after, &[]);
+        }
+        self.b.switch_to_block(after);
+    }
+
+    /// `act[b] = 1`, `active[1 + active[0]++] = b`.
+    fn record(&mut self, blk: u32) {
+        let one = self.f64(1.0);
+        self.store_f64(one, 1, blk as usize);
+        let active = self.params[2];
+        let flags = MemFlagsData::trusted();
+        let n = self.b.ins().load(types::I32, flags, active, 0);
+        let wide = self.b.ins().uextend(self.ptr, n);
+        let offset = self.b.ins().ishl_imm_u(wide, 2);
+        let at = self.b.ins().iadd(active, offset);
+        let id = self.b.ins().iconst(types::I32, blk as i64);
+        self.b.ins().store(flags, id, at, 4);
+        let n1 = self.b.ins().iadd_imm_u(n, 1);
+        self.b.ins().store(flags, n1, active, 0);
+    }
+}
