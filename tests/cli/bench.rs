@@ -68,6 +68,20 @@ fn readable_line_without_json() {
         out.stdout
     );
     assert!(out.stdout.contains("ns/tick"), "{}", out.stdout);
+    // bar_grab.tr has 5 leaves: crisp mode tabulates it.
+    assert!(out.stdout.contains("(table plan)"), "{}", out.stdout);
+    let out = trc(
+        &[
+            "bench",
+            "programs/bar_grab.tr",
+            "--ticks",
+            "100",
+            "--mode",
+            "fuzzy",
+        ],
+        "",
+    );
+    assert!(out.stdout.contains("(jit plan)"), "{}", out.stdout);
 }
 
 #[test]

@@ -97,9 +97,11 @@ pub fn run(args: &BenchArgs) -> CmdResult {
     let ring_len = frames::ring_len(&netlist);
     let ring = frames::frames(&netlist, ring_len, frames::SEED);
     let width = netlist.inputs.len();
+    let mut plan = None;
     let nanos = match (args.engine, &program) {
         (Engine::Netlist, _) => {
             let mut e = FastEvaluator::new(&netlist, options);
+            plan = Some(e.plan_name());
             time(args.ticks, &ring, width, |f| {
                 e.eval(f);
                 e.commands()[..].first().copied().unwrap_or(0.0) + e.goal()
@@ -124,7 +126,7 @@ pub fn run(args: &BenchArgs) -> CmdResult {
         }
         (_, None) => unreachable!("a netlist file was refused above for this engine"),
     };
-    println!("{}", report(args, &netlist, &options, nanos));
+    println!("{}", report(args, &netlist, &options, nanos, plan));
     Ok(ExitCode::SUCCESS)
 }
 
@@ -143,7 +145,15 @@ fn time(ticks: u64, ring: &[f64], width: usize, mut tick: impl FnMut(&[f64]) -> 
     start.elapsed().as_nanos() as f64
 }
 
-fn report(args: &BenchArgs, netlist: &Netlist, options: &EvalOptions, nanos: f64) -> String {
+/// The record; `plan` is the netlist engine's plan, named on the readable
+/// line only (the JSON record's fields are the contract's).
+fn report(
+    args: &BenchArgs,
+    netlist: &Netlist,
+    options: &EvalOptions,
+    nanos: f64,
+    plan: Option<&str>,
+) -> String {
     let gates = netlist.gate_count();
     let ns_per_tick = nanos / args.ticks as f64;
     let seconds = (nanos / 1e9).max(1e-12);
@@ -164,12 +174,13 @@ fn report(args: &BenchArgs, netlist: &Netlist, options: &EvalOptions, nanos: f64
     } else {
         format!(
             "{}: {} {mode}, {gates} gates, {} ticks: {ns_per_tick:.1} ns/tick, \
-             {:.1} ticks/s, {:.3e} gate evals/s",
+             {:.1} ticks/s, {:.3e} gate evals/s{}",
             args.program.display(),
             args.engine.name(),
             args.ticks,
             1e9 / ns_per_tick.max(1e-9),
-            gate_evals_per_sec
+            gate_evals_per_sec,
+            plan.map_or(String::new(), |p| format!(" ({p} plan)"))
         )
     }
 }

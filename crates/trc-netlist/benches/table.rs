@@ -64,8 +64,12 @@ struct Row {
     name: String,
     gates: usize,
     netlist: f64,
-    /// Every rule evaluated (the chain strategy), whatever `Auto` picked.
-    every: f64,
+    /// The plan `Auto` picked.
+    plan: &'static str,
+    /// `Auto`'s set-up (`FastEvaluator::new`: tables, tapes, machine code).
+    setup: f64,
+    /// `Auto` without the JIT (`Strategy::NoJit`).
+    nojit: f64,
     interp: f64,
     naive: Option<f64>,
 }
@@ -79,15 +83,26 @@ fn engines(name: String, text: &str, rules: usize, options: EvalOptions) -> Row 
     let ring = frames::frames(&netlist, ring_len, frames::SEED);
     let w = netlist.inputs.len();
     let frame = |i: usize| black_box(&ring[(i % ring_len) * w..][..w]);
+    let start = Instant::now();
     let mut fast = FastEvaluator::new(&netlist, options);
+    let setup = start.elapsed().as_nanos() as f64;
+    let plan = if fast.is_jit() {
+        "jit"
+    } else if fast.is_table() {
+        "table"
+    } else if fast.is_lazy() {
+        "lazy"
+    } else {
+        "chain"
+    };
     let netlist_ns = measure(|i| {
         fast.eval(frame(i));
         black_box(fast.commands());
     });
-    let mut every = FastEvaluator::with_strategy(&netlist, options, Strategy::Chain);
-    let every_ns = measure(|i| {
-        every.eval(frame(i));
-        black_box(every.commands());
+    let mut nojit = FastEvaluator::with_strategy(&netlist, options, Strategy::NoJit);
+    let nojit_ns = measure(|i| {
+        nojit.eval(frame(i));
+        black_box(nojit.commands());
     });
     let mut interp = Interpreter::new(&tree, options);
     let interp_ns = measure(|i| {
@@ -105,7 +120,9 @@ fn engines(name: String, text: &str, rules: usize, options: EvalOptions) -> Row 
         name,
         gates: netlist.gate_count(),
         netlist: netlist_ns,
-        every: every_ns,
+        plan,
+        setup,
+        nojit: nojit_ns,
         interp: interp_ns,
         naive: naive_ns,
     }
@@ -114,20 +131,22 @@ fn engines(name: String, text: &str, rules: usize, options: EvalOptions) -> Row 
 fn print_rows(title: &str, rows: &[Row]) {
     println!("\n### {title}\n");
     println!(
-        "| program | gates | netlist | (every rule) | interp | naive | interp / netlist | naive / netlist | M gate evals/s |"
+        "| program | gates | plan | set-up | netlist | no JIT | interp | naive | interp / netlist | naive / netlist | M gate evals/s |"
     );
-    println!("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
+    println!("| --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
     for r in rows {
         let naive = r.naive.map_or("—".into(), fmt_ns);
         let naive_ratio = r
             .naive
             .map_or("—".into(), |n| format!("{:.1}×", n / r.netlist));
         println!(
-            "| {} | {} | {} | {} | {} | {} | {:.1}× | {} | {:.0} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {:.1}× | {} | {:.0} |",
             r.name,
             r.gates,
+            r.plan,
+            fmt_ns(r.setup),
             fmt_ns(r.netlist),
-            fmt_ns(r.every),
+            fmt_ns(r.nojit),
             fmt_ns(r.interp),
             naive,
             r.interp / r.netlist,

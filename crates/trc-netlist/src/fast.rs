@@ -11,21 +11,32 @@
 //! loop ([`Norm`], `CRISP`), so the six combinations are six monomorphised
 //! evaluators and the dispatch happens once per tick, not per gate.
 //!
-//! Four strategies, chosen by [`Strategy`]:
+//! Five plans, chosen by [`Strategy`] (`Auto`: table, else JIT within its
+//! size bounds, else lazy in crisp mode and chain in fuzzy mode):
+//! - [`Strategy::Table`] (`table`): for crisp programs with at most
+//!   [`table::MAX_LEAVES`] leaves, the outputs of every combination of leaf
+//!   bits tabulated at set-up; a tick computes the bits (in machine code
+//!   where Cranelift compiles) and reads one entry.
+//! - [`Strategy::Jit`] (`jit`): the netlist compiled to machine code with
+//!   Cranelift: crisp walks as branches from rule to rule, fuzzy programs
+//!   as straight-line code. Up to [`AUTO_JIT_CRISP_GATES`] and
+//!   [`AUTO_JIT_FUZZY_GATES`] gates.
 //! - [`Strategy::Chain`] (`chain`): the conditions on the batched tape
 //!   (`batched`: struct-of-arrays, one tight loop per run of one
 //!   operation), then each instance's EISA chain as one fused loop carrying
-//!   the running enable and blending as it goes. Used for fuzzy mode and
-//!   small crisp programs.
+//!   the running enable and blending as it goes. Fuzzy programs past the
+//!   JIT's bound, and small crisp programs without it.
 //! - [`Strategy::Lazy`] (`lazy`): per rule a cone tape, walked top-down
 //!   until the running enable is 0 (in crisp mode: the first true rule);
-//!   inactive sub-sequences are skipped. Used for crisp mode.
-//! - [`Strategy::Table`] (`table`): for crisp programs with at most
-//!   [`table::MAX_LEAVES`] leaves, the outputs of every combination of leaf
-//!   bits tabulated at set-up; a tick computes the bits and reads one entry.
+//!   inactive sub-sequences are skipped. Crisp programs past the JIT's
+//!   bound.
 //! - [`Strategy::Full`]: every gate on the batched tape, then the actions
-//!   blended from the Activate gates. What the other two fall back to for a
+//!   blended from the Activate gates. What the others fall back to for a
 //!   hand-made netlist not in the shape `lower` produces (`shape`).
+//!
+//! [`Strategy::NoJit`] is `Auto` without generated code (the JIT, and the
+//! table's index compiled to a few compares): what a host Cranelift cannot
+//! compile for gets, and the bench's comparison.
 
 use crate::eval::{Blend, EvalOptions, Mode, TNorm};
 use crate::ir::*;
@@ -63,7 +74,9 @@ pub const AUTO_JIT_FUZZY_GATES: usize = 1_024;
 /// How [`FastEvaluator`] walks the netlist.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Strategy {
-    /// In crisp mode `Table` where it applies, else `Lazy` from
+    /// In crisp mode `Table` where it applies; else `Jit` up to
+    /// [`AUTO_JIT_CRISP_GATES`] or [`AUTO_JIT_FUZZY_GATES`] gates (when
+    /// Cranelift compiles for this host); else, in crisp mode, `Lazy` from
     /// [`AUTO_LAZY_GATES`] gates on; else `Chain`.
     #[default]
     Auto,
@@ -82,7 +95,9 @@ pub enum Strategy {
     /// Cranelift cannot compile for this host, or for a netlist not in the
     /// shape `lower` produces).
     Jit,
-    /// `Auto` without the JIT: what `Auto` chose before it.
+    /// `Auto` without generated code (neither the JIT nor the table's
+    /// compiled index): what `Auto` falls back to where Cranelift cannot
+    /// compile.
     NoJit,
 }
 
@@ -334,7 +349,7 @@ pub struct FastEvaluator<'n> {
 }
 
 impl<'n> FastEvaluator<'n> {
-    /// The `Auto` strategy: lazy in crisp mode, chained in fuzzy mode.
+    /// The `Auto` strategy.
     pub fn new(netlist: &'n Netlist, options: EvalOptions) -> Self {
         Self::with_strategy(netlist, options, Strategy::Auto)
     }
@@ -342,9 +357,8 @@ impl<'n> FastEvaluator<'n> {
     pub fn with_strategy(netlist: &'n Netlist, options: EvalOptions, strategy: Strategy) -> Self {
         let crisp = options.mode == Mode::Crisp;
         let table = match strategy {
-            Strategy::Auto | Strategy::NoJit | Strategy::Table if crisp => {
-                Table::new(netlist, &options)
-            }
+            Strategy::Auto | Strategy::Table if crisp => Table::new(netlist, &options, true),
+            Strategy::NoJit if crisp => Table::new(netlist, &options, false),
             _ => None,
         };
         let gates = netlist.gate_count();
@@ -449,6 +463,17 @@ impl<'n> FastEvaluator<'n> {
     /// Whether the table strategy is in use.
     pub fn is_table(&self) -> bool {
         matches!(self.plan, Plan::Table(_))
+    }
+
+    /// The plan in use: `table`, `jit`, `lazy`, `chain` or `full`.
+    pub fn plan_name(&self) -> &'static str {
+        match self.plan {
+            Plan::Full { .. } => "full",
+            Plan::Chain { .. } => "chain",
+            Plan::Lazy(_) => "lazy",
+            Plan::Table(_) => "table",
+            Plan::Jit(_) => "jit",
+        }
     }
 
     /// Whether the netlist runs as generated machine code.

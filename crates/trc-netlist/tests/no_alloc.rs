@@ -92,6 +92,8 @@ fn no_allocation_per_tick() {
                     Strategy::Chain,
                     Strategy::Lazy,
                     Strategy::Jit,
+                    Strategy::Table,
+                    Strategy::NoJit,
                 ] {
                     let mut fast = FastEvaluator::with_strategy(&netlist, options, strategy);
                     let mut interp = Interpreter::new(&tree, options);

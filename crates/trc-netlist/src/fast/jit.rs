@@ -45,7 +45,9 @@
 use std::sync::Arc;
 
 use cranelift_codegen::ir::condcodes::FloatCC;
-use cranelift_codegen::ir::{AbiParam, FuncRef, InstBuilder, MemFlagsData, Type, Value, types};
+use cranelift_codegen::ir::{
+    AbiParam, FuncRef, InstBuilder, MemFlagsData, Signature, Type, Value, types,
+};
 use cranelift_codegen::settings::{self, Configurable};
 use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
 use cranelift_jit::{JITBuilder, JITModule};
@@ -116,7 +118,8 @@ impl Jit {
         {
             return None;
         }
-        let tick = compile(netlist, shape, options)?;
+        let effort = if crisp { Effort::Quick } else { Effort::Full };
+        let tick = compile(effort, |module| define(module, netlist, shape, options))?;
         let blocks = netlist.blocks.len();
         Some(Jit {
             crisp,
@@ -226,36 +229,36 @@ struct Group {
     end: u32,
 }
 
-fn compile(netlist: &Netlist, shape: &Shape, options: &EvalOptions) -> Option<Code> {
+/// How hard Cranelift works on a module's code.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Effort {
+    /// The crisp walk's code is a rule's compares and a branch, with few
+    /// values live at once: the optimiser and the backtracking register
+    /// allocator gained nothing in ticks on the 10 000-rule bench programs
+    /// (within noise) and took three times the compile time.
+    Quick,
+    /// Small code (fuzzy programs up to [`JIT_MAX_FUZZY_GATES`], a table's
+    /// index): optimised, it ticks about twice as fast, mostly by sharing
+    /// constants and keeping values in registers.
+    Full,
+}
+
+/// A module of code, with `define` declaring and defining its functions and
+/// naming the one to call.
+fn compile(effort: Effort, define: impl FnOnce(&mut JITModule) -> Option<FuncId>) -> Option<Code> {
     let mut flags = settings::builder();
-    // Crisp code is a rule's compares and a branch, already what it needs to
-    // be: the optimiser gained nothing in ticks on the 10 000-rule bench
-    // programs and doubled the compile time. Fuzzy code (small programs
-    // only, see `JIT_MAX_FUZZY_GATES`) ticks twice as fast optimised, mostly
-    // by sharing constants.
-    let opt = match options.mode {
-        Mode::Crisp => "none",
-        Mode::Fuzzy => "speed",
+    let (opt, allocator) = match effort {
+        Effort::Quick => ("none", "single_pass"),
+        Effort::Full => ("speed", "backtracking"),
     };
     flags.set("opt_level", opt).ok()?;
-    flags
-        .set(
-            "enable_verifier",
-            if cfg!(debug_assertions) {
-                "true"
-            } else {
-                "false"
-            },
-        )
-        .ok()?;
-    // Crisp code is loads, compares and branches with few values live at
-    // once: the single-pass allocator gives ticks as fast (within noise on
-    // the 10 000-rule bench programs) in about half the compile time.
-    let allocator = match options.mode {
-        Mode::Crisp => "single_pass",
-        Mode::Fuzzy => "backtracking",
-    };
     flags.set("regalloc_algorithm", allocator).ok()?;
+    let verify = if cfg!(debug_assertions) {
+        "true"
+    } else {
+        "false"
+    };
+    flags.set("enable_verifier", verify).ok()?;
     flags.set("use_colocated_libcalls", "false").ok()?;
     flags.set("is_pic", "false").ok()?;
     let isa = cranelift_native::builder()
@@ -263,7 +266,7 @@ fn compile(netlist: &Netlist, shape: &Shape, options: &EvalOptions) -> Option<Co
         .finish(settings::Flags::new(flags))
         .ok()?;
     let mut module = JITModule::new(JITBuilder::with_isa(isa, default_libcall_names()));
-    let built = define(&mut module, netlist, shape, options);
+    let built = define(&mut module);
     let Some(tick) = built.filter(|_| module.finalize_definitions().is_ok()) else {
         // SAFETY: nothing of this module's code was handed out.
         unsafe { module.free_memory() };
@@ -289,11 +292,7 @@ fn define(
 ) -> Option<FuncId> {
     let ptr = module.target_config().pointer_type();
     let frontend = module.target_config();
-    let mut sig = module.make_signature();
-    for _ in 0..4 {
-        sig.params.push(AbiParam::new(ptr));
-    }
-    sig.returns.push(AbiParam::new(ptr));
+    let sig = signature(module);
     let crisp = options.mode == Mode::Crisp;
     // Crisp: each instance's chain in groups, `groups[inst_groups[i]..]`.
     let mut groups = Vec::new();
@@ -369,6 +368,81 @@ fn define(
         module.clear_context(&mut ctx);
     }
     Some(tick)
+}
+
+/// Every function's: four pointers in, one pointer-sized integer out.
+fn signature(module: &JITModule) -> Signature {
+    let ptr = module.target_config().pointer_type();
+    let mut sig = module.make_signature();
+    for _ in 0..4 {
+        sig.params.push(AbiParam::new(ptr));
+    }
+    sig.returns.push(AbiParam::new(ptr));
+    sig
+}
+
+/// A crisp decision table's index as code: bit `j` is leaf `leaves[j]` cut
+/// (see [`super::table`]), five compares and shifts for bar_grab.tr where
+/// the loop over the leaves cost ≈ 70 instructions a tick.
+#[derive(Debug, Clone)]
+pub(super) struct Index {
+    code: Arc<Code>,
+    inputs: usize,
+}
+
+impl Index {
+    pub fn new(netlist: &Netlist, leaves: &[u32], options: &EvalOptions) -> Option<Index> {
+        if options.mode != Mode::Crisp || !fits(netlist) || leaves.len() >= usize::BITS as usize {
+            return None;
+        }
+        let code = compile(Effort::Full, |module| {
+            let ptr = module.target_config().pointer_type();
+            let frontend = module.target_config();
+            let mut ctx = module.make_context();
+            ctx.func.signature = signature(module);
+            let mut fctx = FunctionBuilderContext::new();
+            let mut memo = Memo::new(netlist.nodes.len());
+            let b = FunctionBuilder::new(&mut ctx.func, &mut fctx);
+            let mut emit = Emit::new(
+                b,
+                netlist,
+                options,
+                ptr,
+                &mut memo,
+                FxHashMap::default(),
+                &[],
+            );
+            let mut index = emit.b.ins().iconst(ptr, 0);
+            for (j, &leaf) in leaves.iter().enumerate() {
+                let bit = emit.value(leaf)?;
+                let wide = emit.b.ins().uextend(ptr, bit);
+                let shifted = emit.b.ins().ishl_imm_u(wide, j as i64);
+                index = emit.b.ins().bor(index, shifted);
+            }
+            emit.b.ins().return_(&[index]);
+            let Emit { mut b, .. } = emit;
+            b.seal_all_blocks();
+            b.finalize(frontend);
+            let id = module
+                .declare_function("index", Linkage::Local, &ctx.func.signature)
+                .ok()?;
+            module.define_function(id, &mut ctx).ok()?;
+            Some(id)
+        })?;
+        Some(Index {
+            code: Arc::new(code),
+            inputs: netlist.inputs.len(),
+        })
+    }
+
+    #[inline(always)]
+    pub fn run(&self, inputs: &[f64]) -> usize {
+        assert!(inputs.len() >= self.inputs, "one value per netlist input");
+        let null = std::ptr::null_mut();
+        // SAFETY: the code reads only `inputs[i]` for the netlist's inputs
+        // (checked by `fits`), of which `inputs` has at least as many.
+        unsafe { (self.code.tick)(inputs.as_ptr(), null, null.cast(), null) }
+    }
 }
 
 /// The depth of the instance tree (the entry alone: 1).

@@ -8,6 +8,7 @@
 //! equals the full evaluation by construction.
 
 use super::Blender;
+use super::jit::Index;
 use super::tape::{Op, TapeBuilder, bool01, leaf};
 use crate::eval::{EvalOptions, gate};
 use crate::ir::{Netlist, Node};
@@ -35,11 +36,14 @@ pub(super) struct Table {
     goal: Vec<bool>,
     /// The entry of the last tick.
     entry: usize,
+    /// The entry's computation as machine code, where Cranelift compiles.
+    index: Option<Index>,
 }
 
 impl Table {
-    /// The table, or `None` when the netlist has too many leaves for one.
-    pub fn new(netlist: &Netlist, options: &EvalOptions) -> Option<Table> {
+    /// The table, or `None` when the netlist has too many leaves for one;
+    /// `jit`: with its index as machine code.
+    pub fn new(netlist: &Netlist, options: &EvalOptions, jit: bool) -> Option<Table> {
         let nodes = &netlist.nodes;
         let mut builder = TapeBuilder::new();
         let mut bit = vec![u32::MAX; nodes.len()];
@@ -77,6 +81,7 @@ impl Table {
             words,
             goal: Vec::with_capacity(entries),
             entry: 0,
+            index: None,
         };
         let mut values = vec![0.0; nodes.len()];
         let mut blender = Blender::new(options.blend, channels);
@@ -107,12 +112,27 @@ impl Table {
             }
             table.goal.push(values[netlist.goal as usize] > 0.0);
         }
+        // The leaves' gates in bit order.
+        let mut leaves = vec![0; table.percepts.len() + table.leaves.len()];
+        for (g, &b) in bit.iter().enumerate() {
+            if b != u32::MAX {
+                leaves[b as usize] = g as u32;
+            }
+        }
+        if jit {
+            table.index = Index::new(netlist, &leaves, options);
+        }
         Some(table)
     }
 
     /// Finds the entry of `inputs`.
     #[inline(always)]
     pub fn run(&mut self, inputs: &[f64], threshold: f64) {
+        if let Some(index) = &self.index {
+            // At most the leaves' bits: always an entry.
+            self.entry = index.run(inputs) & (self.goal.len() - 1);
+            return;
+        }
         let mut entry = 0;
         for (i, &p) in self.percepts.iter().enumerate() {
             entry |= ((inputs[p as usize] >= threshold) as usize) << i;
