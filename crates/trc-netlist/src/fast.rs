@@ -19,7 +19,8 @@
 //!   where Cranelift compiles) and reads one entry.
 //! - [`Strategy::Jit`] (`jit`): the netlist compiled to machine code with
 //!   Cranelift: crisp walks as branches from rule to rule, fuzzy programs
-//!   as straight-line code. Up to [`AUTO_JIT_CRISP_GATES`] and
+//!   as straight-line code (in chunks of blocks). Up to
+//!   [`AUTO_JIT_CRISP_GATES`], [`AUTO_JIT_FUZZY_MIN_GATES`] and
 //!   [`AUTO_JIT_FUZZY_GATES`] gates.
 //! - [`Strategy::Chain`] (`chain`): the conditions on the batched tape
 //!   (`batched`: struct-of-arrays, one tight loop per run of one
@@ -66,16 +67,25 @@ pub const AUTO_LAZY_GATES: usize = 64;
 pub const AUTO_JIT_CRISP_GATES: usize = 200_000;
 
 /// `Auto` compiles fuzzy netlists to machine code up to this many gates
-/// (≈ 170 rules). Above it the straight-line code outgrows the instruction
-/// cache, and from ≈ 300 rules on the chain plan's tight loops are faster
-/// (measured side by side with `Strategy::Jit` and `Strategy::NoJit`).
-pub const AUTO_JIT_FUZZY_GATES: usize = 1_024;
+/// (≈ 3 300 rules; set-up ≈ 0.15 s) with the product and Łukasiewicz
+/// norms. Fuzzy code runs every gate, and theirs are a dozen instructions
+/// each (`a + b − ab`, and its exact 1 when either is 1), so past this size
+/// the code outgrows the caches and the chain plan's tight loops are faster
+/// (0.6× at 60 000 gates; 1.3–1.6× at 18 000; measured side by side with
+/// `Strategy::Jit` and `Strategy::NoJit`).
+pub const AUTO_JIT_FUZZY_GATES: usize = 20_000;
+
+/// ... and up to this many with the min norm, whose gates are one `minsd`
+/// or `maxsd` each: 1.5–1.9× the chain plan at 60 000 gates (10 000
+/// rules, set-up ≈ 0.3 s).
+pub const AUTO_JIT_FUZZY_MIN_GATES: usize = 100_000;
 
 /// How [`FastEvaluator`] walks the netlist.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Strategy {
     /// In crisp mode `Table` where it applies; else `Jit` up to
-    /// [`AUTO_JIT_CRISP_GATES`] or [`AUTO_JIT_FUZZY_GATES`] gates (when
+    /// [`AUTO_JIT_CRISP_GATES`], [`AUTO_JIT_FUZZY_MIN_GATES`] or
+    /// [`AUTO_JIT_FUZZY_GATES`] gates (when
     /// Cranelift compiles for this host); else, in crisp mode, `Lazy` from
     /// [`AUTO_LAZY_GATES`] gates on; else `Chain`.
     #[default]
@@ -362,10 +372,10 @@ impl<'n> FastEvaluator<'n> {
             _ => None,
         };
         let gates = netlist.gate_count();
-        let jit_gates = if crisp {
-            AUTO_JIT_CRISP_GATES
-        } else {
-            AUTO_JIT_FUZZY_GATES
+        let jit_gates = match options.tnorm {
+            _ if crisp => AUTO_JIT_CRISP_GATES,
+            TNorm::Min => AUTO_JIT_FUZZY_MIN_GATES,
+            _ => AUTO_JIT_FUZZY_GATES,
         };
         let jit = match strategy {
             _ if table.is_some() => None,

@@ -9,12 +9,16 @@
 //! with its operands in registers, every input index and threshold an
 //! immediate, and the crisp walk a chain of branches.
 //!
-//! - **Fuzzy**: one straight-line block. Gates in index order as they are
+//! - **Fuzzy**: straight-line code. Gates in index order as they are
 //!   first needed (operands first), each EISA block's `A = T(E, K)` and
 //!   `E' = T(E, !K)` carrying the enable in a register, each action's
 //!   contribution added to its channel's running sum as soon as its block's
 //!   activation is known, then the blend's finish. Everything is written to
-//!   `act` (every block) and `out` (commands, then the goal).
+//!   `act` (every block) and `out` (commands, then the goal). Past
+//!   [`FUZZY_CHUNK`] blocks the code is split into functions of that many
+//!   blocks, which hand the open instances' enables and the channels' sums
+//!   on through a state buffer. Min and max are `minsd`/`maxsd`; every
+//!   other choice is an integer `cmov` on the floats' bits, never a branch.
 //! - **Crisp**: every truth value is 0 or 1, so gates are `i8` bits (`&`,
 //!   `|`, `^ 1`; `very` and `somewhat` are the identity on 0 and 1) and the
 //!   walk is code: a rule's bits, then a branch to the next rule or to its
@@ -38,7 +42,8 @@
 //! checked against the netlist before compiling ([`fits`]), writes `act[b]`
 //! for the netlist's blocks, `active[0]` and `active[1 + j]` (each block is
 //! recorded at most once per tick: the code has no loops), and `out[c]` for
-//! `c ≤ channels`. [`Jit::run`] hands it buffers of those lengths and
+//! `c ≤ channels`, and in fuzzy mode `state[j]` for `j < instances + 3 ·
+//! channels` (in place of `active`). [`Jit::run`] hands it buffers of those lengths and
 //! asserts the inputs'. Crisp code calls itself as deep as sub-sequences
 //! nest, at most [`MAX_DEPTH`] frames of a few dozen bytes.
 
@@ -102,6 +107,9 @@ pub(super) struct Jit {
     pub act: Vec<f64>,
     /// Crisp: how many blocks fired, then those blocks in block order.
     active: Vec<u32>,
+    /// Fuzzy, between chunks: each instance's running enable, then each
+    /// channel's Σ A·v, Σ A and best A.
+    state: Vec<f64>,
     /// Fuzzy: the commands, then (both modes) the goal.
     out: Vec<f64>,
 }
@@ -112,10 +120,7 @@ impl Jit {
     /// (for instance on a host it does not support).
     pub fn new(netlist: &Netlist, shape: &Shape, options: &EvalOptions) -> Option<Jit> {
         let crisp = options.mode == Mode::Crisp;
-        if !ordered(netlist, shape)
-            || !fits(netlist)
-            || (!crisp && netlist.gate_count() > JIT_MAX_FUZZY_GATES)
-        {
+        if !ordered(netlist, shape) || !fits(netlist) {
             return None;
         }
         let effort = if crisp { Effort::Quick } else { Effort::Full };
@@ -125,7 +130,12 @@ impl Jit {
             crisp,
             inputs: netlist.inputs.len(),
             act: vec![0.0; blocks],
-            active: vec![0; blocks + 1],
+            active: vec![0; if crisp { blocks + 1 } else { 0 }],
+            state: if crisp {
+                Vec::new()
+            } else {
+                vec![0.0; netlist.instances.len() + 3 * netlist.channels.len()]
+            },
             out: vec![0.0; netlist.channels.len() + 1],
             code: Arc::new(tick),
         })
@@ -143,11 +153,16 @@ impl Jit {
         // SAFETY: the buffers have the lengths the code was compiled for
         // (see the module's documentation), and `inputs` at least as many
         // values as the netlist has inputs.
+        let third = if self.crisp {
+            self.active.as_mut_ptr()
+        } else {
+            self.state.as_mut_ptr().cast()
+        };
         unsafe {
             (self.code.tick)(
                 inputs.as_ptr(),
                 self.act.as_mut_ptr(),
-                self.active.as_mut_ptr(),
+                third,
                 self.out.as_mut_ptr(),
             )
         };
@@ -199,7 +214,7 @@ fn fits(netlist: &Netlist) -> bool {
     let inputs = netlist.inputs.len();
     inputs < max
         && netlist.blocks.len() < max
-        && netlist.channels.len() < max
+        && netlist.instances.len() + 3 * netlist.channels.len() < max
         && netlist.nodes.iter().all(|node| match *node {
             Node::Percept(i) | Node::Member(i, _) | Node::Cmp(i, ..) => (i as usize) < inputs,
             _ => true,
@@ -212,10 +227,12 @@ fn fits(netlist: &Netlist) -> bool {
 /// group this size compiles in well under a millisecond.
 const GROUP_RULES: usize = 64;
 
-/// Fuzzy code is one straight-line function, whose register allocation
-/// grows faster than its size: beyond this many gates it is not compiled
-/// (about 0.2 s here; `Auto` stops at [`super::AUTO_JIT_FUZZY_GATES`]).
-pub const JIT_MAX_FUZZY_GATES: usize = 20_000;
+/// Fuzzy code for more blocks than this is split into functions of this
+/// many blocks, which pass the running enables and the channels' sums
+/// through memory: one straight-line function for 10 000 rules compiled in
+/// a second and, its registers spilled all over, ticked slower than the
+/// interpreted tape.
+const FUZZY_CHUNK: usize = 128;
 
 /// Sub-sequences nested deeper than this are not compiled (each level is one
 /// call frame of the generated code, on the ticking thread's stack).
@@ -237,9 +254,9 @@ enum Effort {
     /// allocator gained nothing in ticks on the 10 000-rule bench programs
     /// (within noise) and took three times the compile time.
     Quick,
-    /// Small code (fuzzy programs up to [`JIT_MAX_FUZZY_GATES`], a table's
-    /// index): optimised, it ticks about twice as fast, mostly by sharing
-    /// constants and keeping values in registers.
+    /// Fuzzy code and a table's index: optimised, bar_grab.tr's fuzzy tick
+    /// is about twice as fast, mostly by sharing constants and keeping
+    /// values in registers.
     Full,
 }
 
@@ -314,18 +331,34 @@ fn define(
             inst_groups.push((first, groups.len() as u32));
         }
     }
+    // Fuzzy: the blocks in chunks, when there is more than one.
+    let blocks = netlist.blocks.len() as u32;
+    let chunks: Vec<(u32, u32)> = if crisp || blocks as usize <= FUZZY_CHUNK {
+        Vec::new()
+    } else {
+        (0..blocks)
+            .step_by(FUZZY_CHUNK)
+            .map(|s| (s, (s + FUZZY_CHUNK as u32).min(blocks)))
+            .collect()
+    };
+    let mut owner = vec![0u32; netlist.blocks.len()];
+    for i in 0..shape.inst_ranges.len() {
+        for &b in shape.blocks_of(i) {
+            owner[b as usize] = i as u32;
+        }
+    }
     let tick = module.declare_function("tick", Linkage::Local, &sig).ok()?;
-    let ids: Vec<FuncId> = groups
-        .iter()
+    let ids: Vec<FuncId> = (0..groups.len() + chunks.len())
         .map(|_| module.declare_anonymous_function(&sig).ok())
         .collect::<Option<_>>()?;
     let mut memo = Memo::new(netlist.nodes.len());
     let mut ctx = module.make_context();
     let mut fctx = FunctionBuilderContext::new();
-    // The tick first, then each group.
-    for f in 0..=groups.len() {
+    // The tick first, then each group or chunk.
+    for f in 0..=ids.len() {
         ctx.func.signature = sig.clone();
-        let group = f.checked_sub(1).map(|g| groups[g]);
+        let group = f.checked_sub(1).and_then(|g| groups.get(g).copied());
+        let chunk = f.checked_sub(1).and_then(|c| chunks.get(c).copied());
         // The groups this function calls: the callees of its rules (the
         // entry's, for the tick).
         let mut calls = FxHashMap::default();
@@ -349,12 +382,21 @@ fn define(
                 );
             }
         }
+        if f == 0 {
+            // The fuzzy tick calls every chunk (ids past the groups, of
+            // which fuzzy mode has none).
+            for c in 0..chunks.len() as u32 {
+                let id = ids[groups.len() + c as usize];
+                calls.insert(c, module.declare_func_in_func(id, &mut ctx.func));
+            }
+        }
         let b = FunctionBuilder::new(&mut ctx.func, &mut fctx);
         let mut emit = Emit::new(b, netlist, options, ptr, &mut memo, calls, &inst_groups);
-        let ok = match group {
-            None if crisp => emit.crisp_tick(shape),
-            None => emit.fuzzy(shape),
-            Some(g) => emit.crisp_group(shape, g),
+        let ok = match (group, chunk) {
+            (Some(g), _) => emit.crisp_group(shape, g),
+            (_, Some(range)) => emit.fuzzy_chunk(shape, &owner, range),
+            _ if crisp => emit.crisp_tick(shape),
+            _ => emit.fuzzy_tick(shape, &owner, chunks.len() as u32),
         };
         let Emit { mut b, .. } = emit;
         memo.forget(0);
@@ -363,7 +405,7 @@ fn define(
         }
         b.seal_all_blocks();
         b.finalize(frontend);
-        let id = group.map_or(tick, |_| ids[f - 1]);
+        let id = if f == 0 { tick } else { ids[f - 1] };
         module.define_function(id, &mut ctx).ok()?;
         module.clear_context(&mut ctx);
     }
@@ -711,26 +753,52 @@ impl<'a, 'f> Emit<'a, 'f> {
         }
     }
 
+    /// A bit as 0.0 or 1.0 (exact), without a branch.
     fn select01(&mut self, bit: Value) -> Value {
-        let (one, zero) = (self.f64(1.0), self.f64(0.0));
-        self.b.ins().select(bit, one, zero)
+        let wide = self.b.ins().uextend(types::I32, bit);
+        self.b.ins().fcvt_from_uint(types::F64, wide)
     }
 
+    /// `bit ? then : other` on floats without a branch. Cranelift lowers a
+    /// float `select` to a compare and a jump, which mispredicts on values
+    /// that flip from tick to tick (a quarter of the bench's truth inputs
+    /// are exactly 0 or 1): fuzzy code with such selects ran slower than
+    /// the interpreted tape. An integer `select` is a `cmov`.
+    fn select_f64(&mut self, bit: Value, then: Value, other: Value) -> Value {
+        let flags = MemFlagsData::new();
+        let t = self.b.ins().bitcast(types::I64, flags, then);
+        let o = self.b.ins().bitcast(types::I64, flags, other);
+        let r = self.b.ins().select(bit, t, o);
+        self.b.ins().bitcast(types::F64, flags, r)
+    }
+
+    /// `x cc y ? then : other`. `x < y ? x : y` and `x < y ? y : x` stay
+    /// float selects, which Cranelift lowers to one `minsd` or `maxsd`
+    /// (whose results are exactly those of the comparison); the rest go
+    /// through [`Self::select_f64`].
     fn select_cmp(&mut self, cc: FloatCC, x: Value, y: Value, then: Value, other: Value) -> Value {
         let c = self.b.ins().fcmp(cc, x, y);
-        self.b.ins().select(c, then, other)
+        let min_max =
+            cc == FloatCC::LessThan && ((then, other) == (x, y) || (then, other) == (y, x));
+        if min_max {
+            self.b.ins().select(c, then, other)
+        } else {
+            self.select_f64(c, then, other)
+        }
     }
 
     /// [`TNorm::and`], operation for operation.
     fn and(&mut self, a: Value, b: Value) -> Value {
         match self.opts.tnorm {
+            // One `minsd`.
             TNorm::Min => self.select_cmp(FloatCC::LessThan, a, b, a, b),
             TNorm::Product => self.b.ins().fmul(a, b),
             TNorm::Lukasiewicz => {
                 let (one, zero) = (self.f64(1.0), self.f64(0.0));
                 let sum = self.b.ins().fadd(a, b);
                 let s = self.b.ins().fsub(sum, one);
-                let r = self.select_cmp(FloatCC::GreaterThan, s, zero, s, zero);
+                // `s > 0 ? s : 0` as `0 < s ? s : 0`: one `maxsd`.
+                let r = self.select_cmp(FloatCC::LessThan, zero, s, s, zero);
                 let r = self.select_cmp(FloatCC::Equal, b, one, a, r);
                 self.select_cmp(FloatCC::Equal, a, one, b, r)
             }
@@ -740,7 +808,10 @@ impl<'a, 'f> Emit<'a, 'f> {
     /// [`TNorm::or`], operation for operation.
     fn or(&mut self, a: Value, b: Value) -> Value {
         match self.opts.tnorm {
-            TNorm::Min => self.select_cmp(FloatCC::GreaterThan, a, b, a, b),
+            // `a > b ? a : b` written as `b < a ? a : b`, the same on every
+            // input, which Cranelift lowers to one `maxsd` instead of a
+            // compare and a branch.
+            TNorm::Min => self.select_cmp(FloatCC::LessThan, b, a, a, b),
             TNorm::Product => {
                 let one = self.f64(1.0);
                 let sum = self.b.ins().fadd(a, b);
@@ -749,7 +820,7 @@ impl<'a, 'f> Emit<'a, 'f> {
                 let a1 = self.b.ins().fcmp(FloatCC::Equal, a, one);
                 let b1 = self.b.ins().fcmp(FloatCC::Equal, b, one);
                 let either = self.b.ins().bor(a1, b1);
-                self.b.ins().select(either, one, r)
+                self.select_f64(either, one, r)
             }
             TNorm::Lukasiewicz => {
                 let one = self.f64(1.0);
@@ -785,7 +856,7 @@ impl<'a, 'f> Emit<'a, 'f> {
                 let ge_b = self.b.ins().fcmp(FloatCC::LessThanOrEqual, bv, x);
                 let le_c = self.b.ins().fcmp(FloatCC::LessThanOrEqual, x, cv);
                 let inside = self.b.ins().band(ge_b, le_c);
-                self.b.ins().select(inside, one, v)
+                self.select_f64(inside, one, v)
             }
         }
     }
@@ -807,49 +878,139 @@ impl<'a, 'f> Emit<'a, 'f> {
             .store(MemFlagsData::trusted(), v, p, (index * 8) as i32);
     }
 
-    /// Fuzzy: one straight-line block (see the module's documentation).
-    fn fuzzy(&mut self, shape: &Shape) -> bool {
+    /// Fuzzy, the tick: the goal, then every block (inline, or by calling
+    /// `chunks` chunk functions in turn), then the blend's finish.
+    fn fuzzy_tick(&mut self, shape: &Shape, owner: &[u32], chunks: u32) -> bool {
         let netlist = self.netlist;
         let Some(goal) = self.value(netlist.goal) else {
             return false;
         };
         let channels = netlist.channels.len();
         self.store_f64(goal, 3, channels);
-        let mut owner = vec![0u32; netlist.blocks.len()];
-        for i in 0..shape.inst_ranges.len() {
-            for &b in shape.blocks_of(i) {
-                owner[b as usize] = i as u32;
+        let zero = self.f64(0.0);
+        let mut accs = FxHashMap::default();
+        if chunks == 0 {
+            let all = (0, netlist.blocks.len() as u32);
+            if !self.fuzzy_blocks(shape, owner, all, &mut accs, true) {
+                return false;
+            }
+        } else {
+            let base = netlist.instances.len();
+            for i in 0..3 * channels {
+                self.store_f64(zero, 2, base + i);
+            }
+            for c in 0..chunks {
+                let f = self.calls[&c];
+                self.b.ins().call(f, &self.params);
             }
         }
-        // Per instance its running enable; `None` is exactly 1.
-        let mut enable: Vec<Option<Value>> = vec![None; shape.inst_ranges.len()];
-        let mut act: Vec<Option<Value>> = vec![None; netlist.blocks.len()];
-        let zero = self.f64(0.0);
-        let mut cmd = vec![zero; channels];
-        let mut sum_a = vec![zero; channels];
-        let mut best = vec![zero; channels];
-        let mut actions = netlist.actions.iter().peekable();
-        let blend = self.opts.blend;
-        for b in 0..netlist.blocks.len() {
-            let inst = owner[b] as usize;
-            if shape.blocks_of(inst)[0] as usize == b {
-                enable[inst] = netlist.instances[inst]
-                    .caller
-                    .map(|c| act[c as usize].expect("a caller's block comes before its callees"));
+        for c in 0..channels as u32 {
+            let [cmd, sum_a, _] = match accs.get(&c) {
+                Some(&acc) => acc,
+                None if chunks == 0 => [zero; 3],
+                None => self.load_acc(c),
+            };
+            let v = match self.opts.blend {
+                // f64::clamp: `x < min ? min : x`, then `x > max ? max : x`.
+                Blend::Sum => {
+                    let (lo, hi) = (self.f64(-1.0), self.f64(1.0));
+                    // `v < lo ? lo : v` is one `maxsd`; `v > hi ? hi : v`,
+                    // written `hi < v ? hi : v`, one `minsd`.
+                    let v = self.select_cmp(FloatCC::LessThan, cmd, lo, lo, cmd);
+                    self.select_cmp(FloatCC::LessThan, hi, v, hi, v)
+                }
+                Blend::Average => {
+                    let q = self.b.ins().fdiv(cmd, sum_a);
+                    self.select_cmp(FloatCC::GreaterThan, sum_a, zero, q, zero)
+                }
+                Blend::Max => cmd,
+            };
+            self.store_f64(v, 3, c as usize);
+        }
+        let none = self.b.ins().iconst(self.ptr, 0);
+        self.b.ins().return_(&[none]);
+        true
+    }
+
+    /// Fuzzy, one chunk of blocks: its enables and channel sums come from
+    /// and go back to the state buffer.
+    fn fuzzy_chunk(&mut self, shape: &Shape, owner: &[u32], range: (u32, u32)) -> bool {
+        let mut accs = FxHashMap::default();
+        if !self.fuzzy_blocks(shape, owner, range, &mut accs, false) {
+            return false;
+        }
+        let base = self.netlist.instances.len();
+        let mut touched: Vec<(u32, [Value; 3])> = accs.into_iter().collect();
+        touched.sort_unstable_by_key(|&(c, _)| c);
+        for (c, acc) in touched {
+            for (j, v) in acc.into_iter().enumerate() {
+                self.store_f64(v, 2, base + 3 * c as usize + j);
             }
-            let (Some(k), Some(nk)) = (self.value(shape.k[b]), self.value(shape.nk[b])) else {
+        }
+        let none = self.b.ins().iconst(self.ptr, 0);
+        self.b.ins().return_(&[none]);
+        true
+    }
+
+    /// Channel `c`'s Σ A·v, Σ A and best A from the state buffer.
+    fn load_acc(&mut self, c: u32) -> [Value; 3] {
+        let base = self.netlist.instances.len() + 3 * c as usize;
+        std::array::from_fn(|j| self.load_f64(2, base + j))
+    }
+
+    /// Blocks `range.0..range.1` in block order, straight-line: each
+    /// block's `A = T(E, K)` and `E' = T(E, !K)` with the enable carried in
+    /// a register, stored to `act`, and its actions added to `accs` (each
+    /// channel's sums, from the state buffer or, for `whole`, from 0). Not
+    /// `whole`: the enables of the instances still open at the end are
+    /// stored to the state buffer for the next chunk.
+    fn fuzzy_blocks(
+        &mut self,
+        shape: &Shape,
+        owner: &[u32],
+        range: (u32, u32),
+        accs: &mut FxHashMap<u32, [Value; 3]>,
+        whole: bool,
+    ) -> bool {
+        let netlist = self.netlist;
+        // Per instance its running enable; `None` is exactly 1.
+        let mut enable: FxHashMap<u32, Option<Value>> = FxHashMap::default();
+        let mut act: FxHashMap<u32, Value> = FxHashMap::default();
+        let first = netlist.actions.partition_point(|o| o.block < range.0);
+        let mut actions = netlist.actions[first..].iter().peekable();
+        let blend = self.opts.blend;
+        for b in range.0..range.1 {
+            let inst = owner[b as usize];
+            let e = if shape.blocks_of(inst as usize)[0] == b {
+                netlist.instances[inst as usize]
+                    .caller
+                    .map(|c| match act.get(&c) {
+                        Some(&a) => a,
+                        // The caller is in an earlier chunk, which stored it.
+                        None => self.load_f64(1, c as usize),
+                    })
+            } else {
+                match enable.get(&inst) {
+                    Some(&e) => e,
+                    None => Some(self.load_f64(2, inst as usize)),
+                }
+            };
+            let (Some(k), Some(nk)) = (
+                self.value(shape.k[b as usize]),
+                self.value(shape.nk[b as usize]),
+            ) else {
                 return false;
             };
-            let (a, e) = match enable[inst] {
+            let (a, e) = match e {
                 // T(1, x) = x exactly, for every norm.
                 None => (k, nk),
                 Some(e) => (self.and(e, k), self.and(e, nk)),
             };
-            enable[inst] = Some(e);
-            act[b] = Some(a);
-            self.store_f64(a, 1, b);
-            while let Some(out) = actions.next_if(|o| o.block as usize == b) {
-                let c = out.channel as usize;
+            enable.insert(inst, Some(e));
+            act.insert(b, a);
+            self.store_f64(a, 1, b as usize);
+            while let Some(out) = actions.next_if(|o| o.block == b) {
+                let c = out.channel;
                 let av = if out.value == 1.0 {
                     // a · 1 = a exactly.
                     a
@@ -857,40 +1018,46 @@ impl<'a, 'f> Emit<'a, 'f> {
                     let v = self.f64(out.value);
                     self.b.ins().fmul(a, v)
                 };
+                let [mut cmd, mut sum_a, mut best] = match accs.get(&c) {
+                    Some(&acc) => acc,
+                    None if whole => {
+                        let zero = self.f64(0.0);
+                        [zero; 3]
+                    }
+                    None => self.load_acc(c),
+                };
                 match blend {
                     Blend::Sum | Blend::Average => {
-                        cmd[c] = self.b.ins().fadd(cmd[c], av);
+                        cmd = self.b.ins().fadd(cmd, av);
                         if blend == Blend::Average {
-                            sum_a[c] = self.b.ins().fadd(sum_a[c], a);
+                            sum_a = self.b.ins().fadd(sum_a, a);
                         }
                     }
                     Blend::Max => {
-                        let wins = self.b.ins().fcmp(FloatCC::GreaterThan, a, best[c]);
-                        best[c] = self.b.ins().select(wins, a, best[c]);
-                        cmd[c] = self.b.ins().select(wins, av, cmd[c]);
+                        let wins = self.b.ins().fcmp(FloatCC::GreaterThan, a, best);
+                        best = self.select_f64(wins, a, best);
+                        cmd = self.select_f64(wins, av, cmd);
                     }
                 }
+                accs.insert(c, [cmd, sum_a, best]);
             }
         }
-        for (c, &v) in cmd.iter().enumerate() {
-            let v = match blend {
-                // f64::clamp: `x < min ? min : x`, then `x > max ? max : x`.
-                Blend::Sum => {
-                    let (lo, hi) = (self.f64(-1.0), self.f64(1.0));
-                    let v = self.select_cmp(FloatCC::LessThan, v, lo, lo, v);
-                    self.select_cmp(FloatCC::GreaterThan, v, hi, hi, v)
-                }
-                Blend::Average => {
-                    let q = self.b.ins().fdiv(v, sum_a[c]);
-                    self.select_cmp(FloatCC::GreaterThan, sum_a[c], zero, q, zero)
-                }
-                Blend::Max => v,
-            };
-            self.store_f64(v, 3, c);
+        if !whole {
+            let mut open: Vec<(u32, Option<Value>)> = enable.into_iter().collect();
+            open.sort_unstable_by_key(|&(i, _)| i);
+            for (inst, e) in open {
+                let e = e.unwrap_or_else(|| self.f64(1.0));
+                self.store_f64(e, 2, inst as usize);
+            }
         }
-        let none = self.b.ins().iconst(self.ptr, 0);
-        self.b.ins().return_(&[none]);
         true
+    }
+
+    fn load_f64(&mut self, base: usize, index: usize) -> Value {
+        let p = self.params[base];
+        self.b
+            .ins()
+            .load(types::F64, MemFlagsData::trusted(), p, (index * 8) as i32)
     }
 
     /// Crisp, the tick: the goal, then the entry's walk.
