@@ -1,7 +1,9 @@
 //! `cargo bench -p trc-netlist --bench table`: every engine on every program
 //! size, measured side by side in one process, printed as the markdown table
-//! `docs/performance.md` shows. Each figure is the median of 5 timed runs of
-//! at least 50 ms each (or at least one tick), on a ring of up to 256 frames (`frames::ring_len`).
+//! `docs/performance.md` shows. The engines of a row are timed interleaved,
+//! each figure the minimum of 7 rounds of at least 30 ms (or one tick) per
+//! engine ([`measure_all`]), on a ring of up to 256 frames
+//! (`frames::ring_len`).
 //!
 //! `TRC_BENCH_MAX_RULES` caps the sizes (default: all); the naive circuit is
 //! capped at 10 000 rules (its O(n²) gates make 100 000 take seconds per tick).
@@ -16,38 +18,57 @@ use trc_netlist::{EvalOptions, FastEvaluator, Mode, Strategy, TNorm, frames, res
 
 const NAIVE_MAX_RULES: usize = 10_000;
 
-/// Median nanoseconds per call of `f(i)`. The clock is read once per batch
-/// of calls that takes about a millisecond, so that reading it (tens of
-/// nanoseconds) does not inflate the figures of nanosecond-scale ticks.
-fn measure(mut f: impl FnMut(usize)) -> f64 {
+/// Nanoseconds per call of each `fs[k](i)`, measured *interleaved*: after
+/// a calibration, [`ROUNDS`] rounds each time every function for at least
+/// 30 ms in turn, and each figure is the minimum over the rounds. This VM's
+/// neighbours slow it down in bursts of seconds; run one after the other,
+/// a burst lands on one engine's figure and skews the ratio (two runs of
+/// the same plan once differed by 1.6×), while interleaved it lands on every
+/// engine of a round, and the minimum keeps the round it missed. The clock
+/// is read once per batch of calls that takes about a millisecond, so that
+/// reading it (tens of nanoseconds) does not inflate nanosecond ticks.
+fn measure_all(fs: &mut [&mut dyn FnMut(usize)]) -> Vec<f64> {
     let mut i = 0;
-    let mut batch = 1u64;
-    loop {
-        let start = Instant::now();
-        for _ in 0..batch {
-            f(i);
-            i += 1;
-        }
-        if start.elapsed() >= Duration::from_millis(1) || batch >= 1 << 24 {
-            break;
-        }
-        batch *= 2;
-    }
-    let mut runs = Vec::new();
-    for _ in 0..5 {
-        let start = Instant::now();
-        let mut n = 0u64;
-        while n == 0 || start.elapsed() < Duration::from_millis(50) {
-            for _ in 0..batch {
-                f(i);
-                i += 1;
+    let batches: Vec<u64> = fs
+        .iter_mut()
+        .map(|f| {
+            let mut batch = 1u64;
+            loop {
+                let start = Instant::now();
+                for _ in 0..batch {
+                    f(i);
+                    i += 1;
+                }
+                if start.elapsed() >= Duration::from_millis(1) || batch >= 1 << 24 {
+                    break batch;
+                }
+                batch *= 2;
             }
-            n += batch;
+        })
+        .collect();
+    let mut best = vec![f64::INFINITY; fs.len()];
+    for _ in 0..ROUNDS {
+        for (k, f) in fs.iter_mut().enumerate() {
+            let start = Instant::now();
+            let mut n = 0u64;
+            while n == 0 || start.elapsed() < Duration::from_millis(30) {
+                for _ in 0..batches[k] {
+                    f(i);
+                    i += 1;
+                }
+                n += batches[k];
+            }
+            best[k] = best[k].min(start.elapsed().as_nanos() as f64 / n as f64);
         }
-        runs.push(start.elapsed().as_nanos() as f64 / n as f64);
     }
-    runs.sort_by(f64::total_cmp);
-    runs[2]
+    best
+}
+
+const ROUNDS: usize = 7;
+
+/// One function's figure (see [`measure_all`]).
+fn measure(mut f: impl FnMut(usize)) -> f64 {
+    measure_all(&mut [&mut f])[0]
 }
 
 fn fmt_ns(ns: f64) -> String {
@@ -95,27 +116,34 @@ fn engines(name: String, text: &str, rules: usize, options: EvalOptions) -> Row 
     } else {
         "chain"
     };
-    let netlist_ns = measure(|i| {
+    let mut nojit = FastEvaluator::with_strategy(&netlist, options, Strategy::NoJit);
+    let mut interp = Interpreter::new(&tree, options);
+    let mut naive = (rules <= NAIVE_MAX_RULES).then(|| NaiveCircuit::new(&tree, options));
+    let mut run_fast = |i: usize| {
         fast.eval(frame(i));
         black_box(fast.commands());
-    });
-    let mut nojit = FastEvaluator::with_strategy(&netlist, options, Strategy::NoJit);
-    let nojit_ns = measure(|i| {
+    };
+    let mut run_nojit = |i: usize| {
         nojit.eval(frame(i));
         black_box(nojit.commands());
-    });
-    let mut interp = Interpreter::new(&tree, options);
-    let interp_ns = measure(|i| {
+    };
+    let mut run_interp = |i: usize| {
         interp.eval(frame(i));
         black_box(interp.commands());
-    });
-    let naive_ns = (rules <= NAIVE_MAX_RULES).then(|| {
-        let mut naive = NaiveCircuit::new(&tree, options);
-        measure(|i| {
+    };
+    let mut run_naive = |i: usize| {
+        if let Some(naive) = &mut naive {
             naive.eval(frame(i));
             black_box(naive.commands());
-        })
-    });
+        }
+    };
+    let mut fs: Vec<&mut dyn FnMut(usize)> = vec![&mut run_fast, &mut run_nojit, &mut run_interp];
+    if rules <= NAIVE_MAX_RULES {
+        fs.push(&mut run_naive);
+    }
+    let ns = measure_all(&mut fs);
+    let (netlist_ns, nojit_ns, interp_ns) = (ns[0], ns[1], ns[2]);
+    let naive_ns = ns.get(3).copied();
     Row {
         name,
         gates: netlist.gate_count(),
@@ -235,23 +263,25 @@ fn bar_grab_table() {
             };
             assert_eq!(fast.commands(), want, "{mode:?} frame {i}");
         }
-        let native = match mode {
-            Mode::Crisp => measure(|i| {
+        let mut run_native = |i: usize| match mode {
+            Mode::Crisp => {
                 black_box(support::native_crisp(frame(i), 1.0));
-            }),
-            Mode::Fuzzy => measure(|i| {
+            }
+            Mode::Fuzzy => {
                 black_box(support::native_fuzzy_min(frame(i)));
-            }),
+            }
         };
-        let net = measure(|i| {
+        let mut run_fast = |i: usize| {
             fast.eval(frame(i));
             black_box(fast.commands());
-        });
+        };
         let mut interp = Interpreter::new(&tree, options);
-        let int = measure(|i| {
+        let mut run_interp = |i: usize| {
             interp.eval(frame(i));
             black_box(interp.commands());
-        });
+        };
+        let ns = measure_all(&mut [&mut run_native, &mut run_fast, &mut run_interp]);
+        let (native, net, int) = (ns[0], ns[1], ns[2]);
         println!(
             "| {mode:?} | {} | {} | {:.1}× | {} | {:.1}× |",
             fmt_ns(native),

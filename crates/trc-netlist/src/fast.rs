@@ -61,9 +61,9 @@ use table::Table;
 pub const AUTO_LAZY_GATES: usize = 64;
 
 /// `Auto` compiles crisp netlists to machine code up to this many gates
-/// (≈ 33 000 rules). Compiling costs ≈ 10 µs per rule here, linear in the
-/// program; beyond this bound the set-up (≈ 0.35 s) is left to the lazy
-/// walk, which needs none.
+/// (≈ 33 000 rules). Compiling costs 10–17 µs per rule here, linear in
+/// the program; beyond this bound the set-up (0.3–0.5 s) is left to the
+/// lazy walk, which needs almost none.
 pub const AUTO_JIT_CRISP_GATES: usize = 200_000;
 
 /// `Auto` compiles fuzzy netlists to machine code up to this many gates

@@ -381,3 +381,48 @@ fn jit_handles_deep_nesting() {
         matches_reference(&netlist, options, &mut auto, 50, 0);
     }
 }
+
+/// The crisp code calls one function per level of nesting: sub-sequences of
+/// full 64-rule groups nested to the depth bound run on a 512 KiB stack,
+/// a quarter of a default thread's.
+#[test]
+fn jit_deep_nesting_fits_a_small_stack() {
+    let mut text = String::new();
+    let levels = 250;
+    for i in 0..levels {
+        let main = if i == 0 { "main " } else { "" };
+        text.push_str(&format!("{main}seq s{i} {{\n"));
+        for r in 0..63 {
+            text.push_str(&format!(
+                "    p{} & p{} & !p{} -> move;\n",
+                (i + r) % 29,
+                (i * 7 + r) % 31,
+                r % 5
+            ));
+        }
+        if i + 1 < levels {
+            text.push_str(&format!("    true -> s{};\n}}\n", i + 1));
+        } else {
+            text.push_str("    true -> rotate;\n}\n");
+        }
+    }
+    let netlist = trc_netlist::compile(&text, None).expect("compiles");
+    let options = EvalOptions::default();
+    let mut jit = FastEvaluator::with_strategy(&netlist, options, Strategy::Jit);
+    assert!(jit.is_jit());
+    // Every percept 0: no rule but each level's last fires, so every tick
+    // walks all 250 levels.
+    let zeros = vec![0.0; netlist.inputs.len()];
+    let bottom = netlist.blocks.len() as u32 - 1;
+    std::thread::scope(|s| {
+        std::thread::Builder::new()
+            .stack_size(512 * 1024)
+            .spawn_scoped(s, || {
+                jit.eval(&zeros);
+                assert_eq!(jit.activation(bottom), 1.0);
+            })
+            .expect("spawns")
+            .join()
+            .expect("the walk fits the stack");
+    });
+}

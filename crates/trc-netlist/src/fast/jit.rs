@@ -45,7 +45,8 @@
 //! `c ≤ channels`, and in fuzzy mode `state[j]` for `j < instances + 3 ·
 //! channels` (in place of `active`). [`Jit::run`] hands it buffers of those lengths and
 //! asserts the inputs'. Crisp code calls itself as deep as sub-sequences
-//! nest, at most [`MAX_DEPTH`] frames of a few dozen bytes.
+//! nest, at most [`MAX_DEPTH`] frames of under 2 KiB (a 250-deep walk of
+//! 64-rule groups runs on a 512 KiB stack: `engines_match`).
 
 use std::sync::Arc;
 
@@ -144,9 +145,8 @@ impl Jit {
     #[inline]
     pub fn run(&mut self, inputs: &[f64], outputs: &BlockOutputs, blender: &mut Blender) {
         assert!(inputs.len() >= self.inputs, "one value per netlist input");
-        if self.crisp {
-            let n = (self.active[0] as usize).min(self.active.len() - 1);
-            for &b in &self.active[1..1 + n] {
+        if let Some((&n, rest)) = self.active.split_first() {
+            for &b in &rest[..(n as usize).min(rest.len())] {
                 self.act[b as usize] = 0.0;
             }
         }
@@ -183,8 +183,10 @@ impl Jit {
 
     /// Crisp: the blocks that fired in the last tick, in block order.
     pub fn fired(&self) -> &[u32] {
-        let n = (self.active[0] as usize).min(self.active.len() - 1);
-        &self.active[1..1 + n]
+        match self.active.split_first() {
+            Some((&n, rest)) => &rest[..(n as usize).min(rest.len())],
+            None => &[],
+        }
     }
 
     /// Fuzzy: the blended commands of the last tick.
