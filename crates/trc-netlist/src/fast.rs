@@ -95,8 +95,8 @@ pub enum Strategy {
     /// Conditions on the tape, the EISA chains fused (falls back to `Full`
     /// for a netlist not in the shape `lower` produces).
     Chain,
-    /// Only the rules an instance's running enable reaches (falls back to
-    /// `Full` likewise).
+    /// Only the rules an instance's running enable reaches, in crisp mode
+    /// (falls back to `Full` likewise, and in fuzzy mode).
     Lazy,
     /// Crisp mode with at most [`table::MAX_LEAVES`] leaves: one table
     /// lookup per tick (falls back to `Full` otherwise).
@@ -403,7 +403,11 @@ impl<'n> FastEvaluator<'n> {
         let plan = match (strategy, shape) {
             _ if table.is_some() => table.map(Plan::Table),
             _ if jit.is_some() => jit.map(Plan::Jit),
-            (Strategy::Lazy, Some(shape)) => Lazy::new(netlist, shape, &options).map(Plan::Lazy),
+            // Crisp only: where a fuzzy walk stops (the enable exactly 0), the
+            // circuit may compute −0 for a later rule, `T(−0, K)`.
+            (Strategy::Lazy, Some(shape)) if crisp => {
+                Lazy::new(netlist, shape, &options).map(Plan::Lazy)
+            }
             (Strategy::Chain, Some(shape)) => Chain::wants(netlist, &shape).map(|wants| {
                 let mut roots = wants.roots.clone();
                 roots.push(netlist.goal);

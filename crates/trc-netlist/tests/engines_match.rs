@@ -65,9 +65,10 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
         "a compiled netlist's chains can be fused\n{}",
         text
     );
-    prop_assert!(
+    prop_assert_eq!(
         lazy.is_lazy(),
-        "a compiled netlist has the EISA shape\n{}",
+        mode == Mode::Crisp,
+        "a compiled netlist has the EISA shape (lazy: crisp only)\n{}",
         text
     );
     prop_assert!(

@@ -122,17 +122,19 @@ impl Batched {
             .map(|mut ins| {
                 if let Op::And | Op::Or = ins.op {
                     let ((x, nx), (y, ny)) = (unfold(ins.a), unfold(ins.b));
-                    // The negated operand second (both norms are commutative).
-                    let (x, y) = if nx && !ny { (y, x) } else { (x, y) };
+                    // The operands in the gate's order: the norms are
+                    // commutative but for `min` on −0 against +0.
                     ins.a = x;
                     ins.b = y;
                     ins.op = match (ins.op, nx, ny) {
                         (Op::And, false, false) => Op::And,
                         (Op::And, true, true) => Op::AndNN,
-                        (Op::And, _, _) => Op::AndN,
+                        (Op::And, false, true) => Op::AndN,
+                        (Op::And, true, false) => Op::NAnd,
                         (Op::Or, false, false) => Op::Or,
                         (Op::Or, true, true) => Op::OrNN,
-                        _ => Op::OrN,
+                        (Op::Or, false, true) => Op::OrN,
+                        _ => Op::NOr,
                     };
                 }
                 ins
@@ -243,7 +245,7 @@ impl Batched {
             }
             runs!(
                 leaves: Up, Down, Tri, Trap, Lt, Le, Gt, Ge;
-                gates: Not, Very, Somewhat, And, Or, AndN, AndNN, OrN, OrNN
+                gates: Not, Very, Somewhat, And, Or, AndN, AndNN, OrN, OrNN, NAnd, NOr
             );
             start = end;
         }

@@ -29,6 +29,15 @@ pub(super) const NOT_K: u32 = u32::MAX;
 struct ChainBlock {
     k: u32,
     nk: u32,
+    /// The Activate and Quelch are `And(x, Enable)`, partner first: `min`
+    /// of −0 and +0 is its second operand, so the order shows there.
+    k_first: bool,
+    nk_first: bool,
+    /// Added to the Activate and the Quelch: +0.0 where the gate is the
+    /// constant 0 (so that `T(−0, 0) = −0` with the product becomes the
+    /// gate's +0), else −0.0, which adds nothing to any value.
+    k_pad: f64,
+    nk_pad: f64,
 }
 
 /// Consecutive blocks of one instance. Only its last block can call
@@ -165,6 +174,8 @@ impl Chain {
     ) -> Chain {
         let mut blocks = Vec::with_capacity(shape.k.len());
         for (b, (&k, &nk)) in shape.k.iter().zip(&shape.nk).enumerate() {
+            let zero = netlist.nodes.len() as u32;
+            let pad = |x: u32| if x == zero { 0.0 } else { -0.0 };
             blocks.push(ChainBlock {
                 k: slot(k),
                 nk: if wants.nk_is_not_k[b] {
@@ -172,6 +183,10 @@ impl Chain {
                 } else {
                     slot(nk)
                 },
+                k_first: shape.k_first[b],
+                nk_first: shape.nk_first[b],
+                k_pad: pad(k),
+                nk_pad: pad(nk),
             });
         }
         let mut owner = vec![0u32; shape.k.len()];
@@ -248,8 +263,9 @@ impl Chain {
                 } else {
                     values[blk.nk as usize]
                 };
-                let a = N::and(e, k);
-                e = N::and(e, nk);
+                let and = |x: f64, first: bool| if first { N::and(x, e) } else { N::and(e, x) };
+                let a = and(k, blk.k_first) + blk.k_pad;
+                e = and(nk, blk.nk_first) + blk.nk_pad;
                 *out = a;
                 if MAX {
                     for &(channel, value) in outputs.of(b as u32) {

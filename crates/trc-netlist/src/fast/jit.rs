@@ -60,7 +60,7 @@ use cranelift_jit::{JITBuilder, JITModule};
 use cranelift_module::{FuncId, Linkage, Module, default_libcall_names};
 use rustc_hash::FxHashMap;
 
-use super::lazy::first_true;
+use super::lazy::{first_true, monotone};
 use super::shape::Shape;
 use super::{Blender, BlockOutputs};
 use crate::eval::{Blend, EvalOptions, Mode, TNorm};
@@ -121,7 +121,7 @@ impl Jit {
     /// (for instance on a host it does not support).
     pub fn new(netlist: &Netlist, shape: &Shape, options: &EvalOptions) -> Option<Jit> {
         let crisp = options.mode == Mode::Crisp;
-        if !ordered(netlist, shape) || !fits(netlist) {
+        if netlist.validate().is_err() || !ordered(netlist, shape) || !fits(netlist) {
             return None;
         }
         let effort = if crisp { Effort::Quick } else { Effort::Full };
@@ -204,7 +204,7 @@ impl Jit {
 /// actions in block order: then the walk meets blocks, and each channel its
 /// contributions, in the reference's order.
 fn ordered(netlist: &Netlist, shape: &Shape) -> bool {
-    super::chain::Chain::wants(netlist, shape).is_some()
+    shape.depth_first() && super::chain::Chain::wants(netlist, shape).is_some()
 }
 
 /// Every offset the code uses fits its 32-bit displacement, and every input
@@ -436,7 +436,11 @@ pub(super) struct Index {
 
 impl Index {
     pub fn new(netlist: &Netlist, leaves: &[u32], options: &EvalOptions) -> Option<Index> {
-        if options.mode != Mode::Crisp || !fits(netlist) || leaves.len() >= usize::BITS as usize {
+        if options.mode != Mode::Crisp
+            || netlist.validate().is_err()
+            || !fits(netlist)
+            || leaves.len() >= usize::BITS as usize
+        {
             return None;
         }
         let code = compile(Effort::Full, |module| {
@@ -691,11 +695,11 @@ impl<'a, 'f> Emit<'a, 'f> {
                 match (crisp, m) {
                     // `up` rises and `down` falls monotonically: one compare
                     // with the input at which the cut value changes.
-                    (true, Membership::Up(..)) => {
+                    (true, Membership::Up(..)) if monotone(m) => {
                         let t = self.f64(first_true(|x| m.eval(x) >= cut));
                         self.b.ins().fcmp(FloatCC::GreaterThanOrEqual, x, t)
                     }
-                    (true, Membership::Down(..)) => {
+                    (true, Membership::Down(..)) if monotone(m) => {
                         let t = self.f64(first_true(|x| m.eval(x) < cut));
                         self.b.ins().fcmp(FloatCC::LessThan, x, t)
                     }
@@ -1003,11 +1007,9 @@ impl<'a, 'f> Emit<'a, 'f> {
             ) else {
                 return false;
             };
-            let (a, e) = match e {
-                // T(1, x) = x exactly, for every norm.
-                None => (k, nk),
-                Some(e) => (self.and(e, k), self.and(e, nk)),
-            };
+            let zero = self.nodes.len() as u32;
+            let a = self.chain_and(e, k, shape.k[b as usize] == zero, shape.k_first[b as usize]);
+            let e = self.chain_and(e, nk, shape.nk[b as usize] == zero, shape.nk_first[b as usize]);
             enable.insert(inst, Some(e));
             act.insert(b, a);
             self.store_f64(a, 1, b as usize);
@@ -1053,6 +1055,20 @@ impl<'a, 'f> Emit<'a, 'f> {
             }
         }
         true
+    }
+
+    /// An Activate or Quelch, `T(e, x)` as the netlist's gate computes it:
+    /// `x` itself when the enable is the constant 1, the constant +0 when
+    /// the gate is (not `T(e, 0)`, which is −0 for `e = −0` with the
+    /// product), and the operands in the gate's order otherwise (`min` of
+    /// −0 and +0 is its second operand).
+    fn chain_and(&mut self, e: Option<Value>, x: Value, zero: bool, x_first: bool) -> Value {
+        match e {
+            None => x,
+            Some(_) if zero => self.f64(0.0),
+            Some(e) if x_first => self.and(x, e),
+            Some(e) => self.and(e, x),
+        }
     }
 
     fn load_f64(&mut self, base: usize, index: usize) -> Value {

@@ -70,10 +70,10 @@ impl Quad {
                 // `up` rises and `down` falls monotonically, in floating
                 // point too (rounding is monotone), so after the cut each is
                 // one comparison with the first input at which it changes.
-                Node::Member(i, m @ Membership::Up(..)) => {
+                Node::Member(i, m @ Membership::Up(..)) if monotone(m) => {
                     (i, first_true(|x| m.eval(x) >= cut), false)
                 }
-                Node::Member(i, m @ Membership::Down(..)) => {
+                Node::Member(i, m @ Membership::Down(..)) if monotone(m) => {
                     (i, first_true(|x| m.eval(x) < cut), true)
                 }
                 _ => return None,
@@ -93,6 +93,17 @@ impl Quad {
             index |= ((inputs[self.input[j] as usize] >= self.t[j]) as u32) << j;
         }
         (index & self.mask) ^ self.neg
+    }
+}
+
+/// Whether `up`/`down` `m` is monotone and never NaN, so that its cut is one
+/// threshold: `(x − a) / (b − a)` is only computed for `a < x < b`, where it
+/// is finite exactly when `b − a` is (if `b − a` overflows, `x − a` can
+/// too, and ∞/∞ is NaN).
+pub(super) fn monotone(m: Membership) -> bool {
+    match m {
+        Membership::Up(a, b) | Membership::Down(a, b) => (b - a).is_finite(),
+        _ => false,
     }
 }
 
@@ -178,6 +189,10 @@ impl Lazy {
     /// The plan, or `None` when the cone tapes would be much longer than the
     /// full tape.
     pub fn new(netlist: &Netlist, shape: Shape, options: &EvalOptions) -> Option<Lazy> {
+        // The walk records active blocks as it meets them.
+        if !shape.depth_first() {
+            return None;
+        }
         let nodes = &netlist.nodes;
         let n = nodes.len() as u32;
         let mut values = vec![0.0; nodes.len() + 2];

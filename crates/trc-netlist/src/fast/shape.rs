@@ -16,6 +16,11 @@ pub(super) struct Shape {
     /// `nodes.len() + 1` for the constants 0 and 1.
     pub k: Vec<u32>,
     pub nk: Vec<u32>,
+    /// Per block, whether its Activate (`k_first`) or Quelch (`nk_first`)
+    /// is `And(x, Enable)`, the partner first: `min` returns its second
+    /// operand on a tie, so on `-0` against `+0` the operands' order shows.
+    pub k_first: Vec<bool>,
+    pub nk_first: Vec<bool>,
     /// Each instance's blocks, `inst_blocks[inst_ranges[i].0..inst_ranges[i].1]`.
     pub inst_blocks: Vec<u32>,
     pub inst_ranges: Vec<(u32, u32)>,
@@ -32,18 +37,19 @@ impl Shape {
         let n = nodes.len() as u32;
         let (zero, one) = (n, n + 1);
         let is_const = |id: u32, v: f64| matches!(nodes[id as usize], Node::Const(c) if c == v);
-        // `Some(x)` when `node` computes exactly T(value(enable), value(x)).
-        let partner = |node: u32, enable: u32| -> Option<u32> {
+        // `Some((x, first))` when `node` computes exactly T(value(enable),
+        // value(x)), as `And(x, enable)` when `first`.
+        let partner = |node: u32, enable: u32| -> Option<(u32, bool)> {
             if is_const(enable, 1.0) {
-                Some(node)
+                Some((node, false))
             } else if node == enable {
-                Some(one)
+                Some((one, false))
             } else if is_const(node, 0.0) {
-                Some(zero)
+                Some((zero, false))
             } else {
                 match nodes[node as usize] {
-                    Node::And(a, b) if a == enable => Some(b),
-                    Node::And(a, b) if b == enable => Some(a),
+                    Node::And(a, b) if a == enable => Some((b, false)),
+                    Node::And(a, b) if b == enable => Some((a, true)),
                     _ => None,
                 }
             }
@@ -59,6 +65,7 @@ impl Shape {
         let mut inst_blocks = Vec::with_capacity(blocks);
         let mut inst_ranges = Vec::with_capacity(instances.len());
         let (mut k, mut nk) = (vec![0; blocks], vec![0; blocks]);
+        let (mut k_first, mut nk_first) = (vec![false; blocks], vec![false; blocks]);
         for (i, inst) in instances.iter().enumerate() {
             let start = inst_blocks.len() as u32;
             let mut enable = inst.enable;
@@ -73,8 +80,8 @@ impl Shape {
                     return None;
                 }
                 owner[b as usize] = i as u32;
-                k[b as usize] = partner(block.activate, enable)?;
-                nk[b as usize] = partner(block.quelch, enable)?;
+                (k[b as usize], k_first[b as usize]) = partner(block.activate, enable)?;
+                (nk[b as usize], nk_first[b as usize]) = partner(block.quelch, enable)?;
                 enable = block.quelch;
                 inst_blocks.push(b);
             }
@@ -121,12 +128,37 @@ impl Shape {
         Some(Shape {
             k,
             nk,
+            k_first,
+            nk_first,
             inst_blocks,
             inst_ranges,
             kids,
             children,
             entry,
         })
+    }
+
+    /// Whether walking the instances depth-first (each block, then the
+    /// walks of the instances it calls, then the next block) meets the
+    /// blocks in index order, as `lower` numbers them: the order in which
+    /// the reference blends the actions, which the walks that record blocks
+    /// as they go (lazy, JIT) must keep.
+    pub fn depth_first(&self) -> bool {
+        let mut expected = 0u32;
+        let mut stack = vec![(self.entry, 0usize)];
+        while let Some((inst, pos)) = stack.pop() {
+            let Some(&b) = self.blocks_of(inst as usize).get(pos) else {
+                continue;
+            };
+            if b != expected {
+                return false;
+            }
+            expected += 1;
+            stack.push((inst, pos + 1));
+            let (s, e) = self.kids[b as usize];
+            stack.extend(self.children[s as usize..e as usize].iter().rev().map(|&c| (c, 0)));
+        }
+        expected as usize == self.k.len()
     }
 
     /// The instance's blocks in chain order.

@@ -29,6 +29,11 @@ pub(super) enum Op {
     AndNN,
     OrN,
     OrNN,
+    /// `T(1 − a, b)` and `S(1 − a, b)`: the negated operand first, as the
+    /// gate has it (`min` of −0 and +0 is its second operand, so the
+    /// operands cannot be swapped).
+    NAnd,
+    NOr,
 }
 
 /// One gate: `values[dst] = op(a, b)`. For leaves `a` is the input and `b`
@@ -85,6 +90,8 @@ pub(super) fn inner<N: Norm>(op: Op, x: f64, y: f64) -> f64 {
         Op::AndNN => N::and(1.0 - x, 1.0 - y),
         Op::OrN => N::or(x, 1.0 - y),
         Op::OrNN => N::or(1.0 - x, 1.0 - y),
+        Op::NAnd => N::and(1.0 - x, y),
+        Op::NOr => N::or(1.0 - x, y),
         _ => unreachable!("not an inner operation"),
     }
 }

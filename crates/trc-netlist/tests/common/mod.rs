@@ -268,7 +268,9 @@ pub fn frame(rng: &mut Rng, netlist: &trc_netlist::Netlist) -> (Vec<f64>, naive:
     let mut map = HashMap::new();
     for input in &netlist.inputs {
         let v = match input.kind {
-            InputKind::Truth if rng.chance(30) => rng.below(2) as f64,
+            // Exact 0s and 1s, and −0.0 (a legal truth value whose sign
+            // shows in `min` ties and products).
+            InputKind::Truth if rng.chance(30) => [0.0, 1.0, -0.0][rng.below(3)],
             InputKind::Truth => rng.unit(),
             InputKind::Number => rng.number(-2.0, 2.0),
         };
