@@ -427,3 +427,56 @@ fn jit_deep_nesting_fits_a_small_stack() {
             .expect("the walk fits the stack");
     });
 }
+
+/// Rules with big conditions nested deep need big stack frames in generated
+/// code: whatever plan `Auto` takes for them (code within its stack budget,
+/// or an interpreted walk), a tick runs on a 384 KiB thread and computes the
+/// reference's results.
+#[test]
+fn big_frames_nested_deep_fit_a_small_stack() {
+    let mut text = String::new();
+    let levels = 60;
+    for l in 0..levels {
+        let main = if l == 0 { "main " } else { "" };
+        // Every percept's value is live from the `&`s to the `|`s.
+        let all: Vec<String> = (0..1000).map(|i| format!("p{l}x{i}")).collect();
+        text.push_str(&format!(
+            "{main}seq s{l} {{\n    r{l} & ({}) & ({}) -> move;\n",
+            all.join(" | "),
+            all.iter().rev().cloned().collect::<Vec<_>>().join(" & ")
+        ));
+        if l + 1 < levels {
+            text.push_str(&format!("    true -> s{};\n}}\n", l + 1));
+        } else {
+            text.push_str("    true -> rotate;\n}\n");
+        }
+    }
+    let netlist = trc_netlist::compile(&text, None).expect("compiles");
+    for mode in [Mode::Crisp, Mode::Fuzzy] {
+        let options = EvalOptions {
+            mode,
+            ..EvalOptions::default()
+        };
+        let mut reference = Evaluator::new(&netlist, options);
+        let mut auto = FastEvaluator::new(&netlist, options);
+        let zeros = vec![0.0; netlist.inputs.len()];
+        reference.eval(&zeros);
+        std::thread::scope(|s| {
+            std::thread::Builder::new()
+                .stack_size(384 * 1024)
+                .spawn_scoped(s, || auto.eval(&zeros))
+                .expect("spawns")
+                .join()
+                .expect("the tick fits the stack");
+        });
+        let bottom = netlist.blocks.len() as u32 - 1;
+        assert_eq!(reference.activation(bottom), 1.0, "{mode:?}");
+        for b in 0..netlist.blocks.len() as u32 {
+            assert_eq!(
+                auto.activation(b).to_bits(),
+                reference.activation(b).to_bits()
+            );
+        }
+        assert_eq!(auto.commands(), reference.commands());
+    }
+}

@@ -45,8 +45,10 @@
 //! `c ≤ channels`, and in fuzzy mode `state[j]` for `j < instances + 3 ·
 //! channels` (in place of `active`). [`Jit::run`] hands it buffers of those lengths and
 //! asserts the inputs'. Crisp code calls itself as deep as sub-sequences
-//! nest, at most [`MAX_DEPTH`] frames of under 2 KiB (a 250-deep walk of
-//! 64-rule groups runs on a 512 KiB stack: `engines_match`).
+//! nest, at most [`MAX_DEPTH`] frames; code whose deepest path of frames,
+//! as compiled, exceeds [`STACK_BUDGET`] is not used, and stack probes make
+//! any overflow fault on the guard page (a 250-deep walk of 64-rule groups
+//! runs on a 512 KiB stack: `engines_match`).
 
 use std::sync::Arc;
 
@@ -240,6 +242,13 @@ const FUZZY_CHUNK: usize = 128;
 /// call frame of the generated code, on the ticking thread's stack).
 const MAX_DEPTH: usize = 256;
 
+/// Code that could use more of the ticking thread's stack than this, on its
+/// deepest path of calls (the frames as compiled), is not used: an eighth of
+/// the 2 MiB a Rust thread gets by default. Stack probes are on besides, so
+/// that even a frame larger than the guard page faults on it rather than
+/// writing past it.
+const STACK_BUDGET: usize = 256 * 1024;
+
 /// A crisp walk's group: rules `start..end` of instance `inst`'s chain.
 #[derive(Debug, Clone, Copy)]
 struct Group {
@@ -356,6 +365,8 @@ fn define(
     let mut memo = Memo::new(netlist.nodes.len());
     let mut ctx = module.make_context();
     let mut fctx = FunctionBuilderContext::new();
+    // Each function's stack frame, in `f` order.
+    let mut frames = Vec::with_capacity(ids.len() + 1);
     // The tick first, then each group or chunk.
     for f in 0..=ids.len() {
         ctx.func.signature = sig.clone();
@@ -409,9 +420,57 @@ fn define(
         b.finalize(frontend);
         let id = if f == 0 { tick } else { ids[f - 1] };
         module.define_function(id, &mut ctx).ok()?;
+        frames.push(frame_bytes(&ctx)?);
         module.clear_context(&mut ctx);
     }
-    Some(tick)
+    // The deepest the code can go into the ticking thread's stack.
+    let stack = if crisp {
+        // Per instance: the most any of its groups needs, its own frame and
+        // the deepest callee of its rules. Callees before their callers.
+        let mut order = vec![shape.entry];
+        let mut i = 0;
+        while i < order.len() {
+            let inst = order[i] as usize;
+            for &b in shape.blocks_of(inst) {
+                let (s, e) = shape.kids[b as usize];
+                order.extend_from_slice(&shape.children[s as usize..e as usize]);
+            }
+            i += 1;
+        }
+        let mut need = vec![0usize; shape.inst_ranges.len()];
+        for &inst in order.iter().rev() {
+            let (s, e) = inst_groups[inst as usize];
+            need[inst as usize] = (s..e)
+                .map(|g| {
+                    let grp = groups[g as usize];
+                    let rules =
+                        &shape.blocks_of(inst as usize)[grp.start as usize..grp.end as usize];
+                    let callee = rules
+                        .iter()
+                        .flat_map(|&b| {
+                            let (s, e) = shape.kids[b as usize];
+                            shape.children[s as usize..e as usize].iter()
+                        })
+                        .map(|&c| need[c as usize])
+                        .max()
+                        .unwrap_or(0);
+                    frames[1 + g as usize].saturating_add(callee)
+                })
+                .max()
+                .unwrap_or(0);
+        }
+        frames[0].saturating_add(need[shape.entry as usize])
+    } else {
+        frames[0].saturating_add(frames[1..].iter().copied().max().unwrap_or(0))
+    };
+    (stack <= STACK_BUDGET).then_some(tick)
+}
+
+/// A compiled function's stack frame: everything below the frame pointer,
+/// the saved frame pointer and the return address.
+fn frame_bytes(ctx: &cranelift_codegen::Context) -> Option<usize> {
+    let layout = ctx.compiled_code()?.buffer.frame_layout()?;
+    Some(layout.frame_to_fp_offset as usize + 16)
 }
 
 /// Every function's: four pointers in, one pointer-sized integer out.
@@ -1009,7 +1068,12 @@ impl<'a, 'f> Emit<'a, 'f> {
             };
             let zero = self.nodes.len() as u32;
             let a = self.chain_and(e, k, shape.k[b as usize] == zero, shape.k_first[b as usize]);
-            let e = self.chain_and(e, nk, shape.nk[b as usize] == zero, shape.nk_first[b as usize]);
+            let e = self.chain_and(
+                e,
+                nk,
+                shape.nk[b as usize] == zero,
+                shape.nk_first[b as usize],
+            );
             enable.insert(inst, Some(e));
             act.insert(b, a);
             self.store_f64(a, 1, b as usize);

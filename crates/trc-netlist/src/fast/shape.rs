@@ -156,7 +156,12 @@ impl Shape {
             expected += 1;
             stack.push((inst, pos + 1));
             let (s, e) = self.kids[b as usize];
-            stack.extend(self.children[s as usize..e as usize].iter().rev().map(|&c| (c, 0)));
+            stack.extend(
+                self.children[s as usize..e as usize]
+                    .iter()
+                    .rev()
+                    .map(|&c| (c, 0)),
+            );
         }
         expected as usize == self.k.len()
     }
