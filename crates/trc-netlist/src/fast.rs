@@ -114,6 +114,10 @@ pub enum Strategy {
 /// A T-norm and its dual as a type, so the evaluation loop is monomorphised.
 /// Each delegates to [`TNorm`] so the arithmetic is the reference's, bit for bit.
 pub(crate) trait Norm {
+    /// `and(a, b)` is `and(b, a)` to the bit on every input: true of the
+    /// product and Łukasiewicz; `min` returns its second operand on −0
+    /// against +0.
+    const COMMUTATIVE: bool;
     fn and(a: f64, b: f64) -> f64;
     fn or(a: f64, b: f64) -> f64;
 }
@@ -123,6 +127,7 @@ pub(crate) struct ProductNorm;
 pub(crate) struct LukasiewiczNorm;
 
 impl Norm for MinNorm {
+    const COMMUTATIVE: bool = false;
     #[inline(always)]
     fn and(a: f64, b: f64) -> f64 {
         TNorm::Min.and(a, b)
@@ -134,6 +139,7 @@ impl Norm for MinNorm {
 }
 
 impl Norm for ProductNorm {
+    const COMMUTATIVE: bool = true;
     #[inline(always)]
     fn and(a: f64, b: f64) -> f64 {
         TNorm::Product.and(a, b)
@@ -145,6 +151,7 @@ impl Norm for ProductNorm {
 }
 
 impl Norm for LukasiewiczNorm {
+    const COMMUTATIVE: bool = true;
     #[inline(always)]
     fn and(a: f64, b: f64) -> f64 {
         TNorm::Lukasiewicz.and(a, b)

@@ -33,11 +33,12 @@ struct ChainBlock {
     /// of −0 and +0 is its second operand, so the order shows there.
     k_first: bool,
     nk_first: bool,
-    /// Added to the Activate and the Quelch: +0.0 where the gate is the
-    /// constant 0 (so that `T(−0, 0) = −0` with the product becomes the
-    /// gate's +0), else −0.0, which adds nothing to any value.
-    k_pad: f64,
-    nk_pad: f64,
+    /// The Activate or Quelch is the constant 0, which `T(e, 0)` is not
+    /// for `e = −0` with the product. Tested with a branch that is almost
+    /// never taken, rather than folded into the arithmetic, which would
+    /// lengthen the enable's chain of dependent operations.
+    k_zero: bool,
+    nk_zero: bool,
 }
 
 /// Consecutive blocks of one instance. Only its last block can call
@@ -175,7 +176,6 @@ impl Chain {
         let mut blocks = Vec::with_capacity(shape.k.len());
         for (b, (&k, &nk)) in shape.k.iter().zip(&shape.nk).enumerate() {
             let zero = netlist.nodes.len() as u32;
-            let pad = |x: u32| if x == zero { 0.0 } else { -0.0 };
             blocks.push(ChainBlock {
                 k: slot(k),
                 nk: if wants.nk_is_not_k[b] {
@@ -185,8 +185,8 @@ impl Chain {
                 },
                 k_first: shape.k_first[b],
                 nk_first: shape.nk_first[b],
-                k_pad: pad(k),
-                nk_pad: pad(nk),
+                k_zero: k == zero,
+                nk_zero: nk == zero,
             });
         }
         let mut owner = vec![0u32; shape.k.len()];
@@ -263,9 +263,17 @@ impl Chain {
                 } else {
                     values[blk.nk as usize]
                 };
-                let and = |x: f64, first: bool| if first { N::and(x, e) } else { N::and(e, x) };
-                let a = and(k, blk.k_first) + blk.k_pad;
-                e = and(nk, blk.nk_first) + blk.nk_pad;
+                let and = |x: f64, first: bool, zero: bool| {
+                    if zero {
+                        0.0
+                    } else if !N::COMMUTATIVE && first {
+                        N::and(x, e)
+                    } else {
+                        N::and(e, x)
+                    }
+                };
+                let a = and(k, blk.k_first, blk.k_zero);
+                e = and(nk, blk.nk_first, blk.nk_zero);
                 *out = a;
                 if MAX {
                     for &(channel, value) in outputs.of(b as u32) {
