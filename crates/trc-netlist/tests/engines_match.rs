@@ -480,3 +480,31 @@ fn big_frames_nested_deep_fit_a_small_stack() {
         assert_eq!(auto.commands(), reference.commands());
     }
 }
+
+/// A rule whose condition has tens of thousands of gates would be one huge
+/// function, whose compile time grows faster than its size: the JIT
+/// declines it, and `Auto` runs the interpreted plan, with the reference's
+/// results.
+#[test]
+fn huge_conditions_are_left_to_the_interpreted_plans() {
+    let terms: Vec<String> = (0..12_000)
+        .map(|i| format!("somewhat p{}", i % 3_000))
+        .collect();
+    let text = format!(
+        "main seq s {{\n    {} -> move;\n    q -> rotate;\n    true -> nil;\n}}\n",
+        terms.join(" | ")
+    );
+    let netlist = trc_netlist::compile(&text, None).expect("compiles");
+    for mode in [Mode::Crisp, Mode::Fuzzy] {
+        let options = EvalOptions {
+            mode,
+            ..EvalOptions::default()
+        };
+        let mut jit = FastEvaluator::with_strategy(&netlist, options, Strategy::Jit);
+        assert!(!jit.is_jit(), "{mode:?}");
+        let mut auto = FastEvaluator::new(&netlist, options);
+        assert!(!auto.is_jit(), "{mode:?}");
+        matches_reference(&netlist, options, &mut auto, 20, 0);
+        matches_reference(&netlist, options, &mut jit, 20, 0);
+    }
+}

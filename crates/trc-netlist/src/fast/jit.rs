@@ -238,6 +238,12 @@ const GROUP_RULES: usize = 64;
 /// interpreted tape.
 const FUZZY_CHUNK: usize = 128;
 
+/// A function of more gates than this (a group or chunk of rules with huge
+/// conditions) is not compiled: a function's compile time grows faster
+/// than its size (two rules of 49 000 gates each took 1.9 s), and the
+/// interpreted plans run such programs at no cost to set up.
+const MAX_FUNCTION_GATES: usize = 8_192;
+
 /// Sub-sequences nested deeper than this are not compiled (each level is one
 /// call frame of the generated code, on the ticking thread's stack).
 const MAX_DEPTH: usize = 256;
@@ -403,6 +409,7 @@ fn define(
                 calls.insert(c, module.declare_func_in_func(id, &mut ctx.func));
             }
         }
+        let emitted = memo.emitted;
         let b = FunctionBuilder::new(&mut ctx.func, &mut fctx);
         let mut emit = Emit::new(b, netlist, options, ptr, &mut memo, calls, &inst_groups);
         let ok = match (group, chunk) {
@@ -413,7 +420,7 @@ fn define(
         };
         let Emit { mut b, .. } = emit;
         memo.forget(0);
-        if !ok {
+        if !ok || memo.emitted - emitted > MAX_FUNCTION_GATES {
             return None;
         }
         b.seal_all_blocks();
