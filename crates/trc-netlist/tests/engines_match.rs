@@ -348,25 +348,45 @@ fn jit_matches_reference_on_long_sequences() {
     }
 }
 
+/// Sequences `s0` (the entry) to `s{levels-1}`, each with `rules(level)`
+/// and then `true -> s{level+1}` (the last: `true -> rotate`).
+fn nested_program(levels: usize, rules: impl Fn(usize) -> String) -> String {
+    let mut text = String::new();
+    for l in 0..levels {
+        let main = if l == 0 { "main " } else { "" };
+        let last = if l + 1 < levels {
+            format!("s{}", l + 1)
+        } else {
+            "rotate".to_string()
+        };
+        text.push_str(&format!(
+            "{main}seq s{l} {{\n{}    true -> {last};\n}}\n",
+            rules(l)
+        ));
+    }
+    text
+}
+
+/// Runs `f` on a thread with a stack of `bytes`.
+fn on_stack(bytes: usize, f: impl FnOnce() + Send) {
+    std::thread::scope(|s| {
+        std::thread::Builder::new()
+            .stack_size(bytes)
+            .spawn_scoped(s, f)
+            .expect("spawns")
+            .join()
+            .expect("the tick fits the stack");
+    });
+}
+
 /// Sub-sequences nested hundreds deep: compiled up to the depth bound (the
 /// code calls itself once per level), evaluated by the lazy walk beyond it.
 #[test]
 fn jit_handles_deep_nesting() {
     for (levels, compiled) in [(200, true), (300, false)] {
-        let mut text = String::new();
-        for i in 0..levels {
-            let main = if i == 0 { "main " } else { "" };
-            text.push_str(&format!(
-                "{main}seq s{i} {{\n    p{} & p{} -> move;\n",
-                i % 17,
-                i % 5
-            ));
-            if i + 1 < levels {
-                text.push_str(&format!("    true -> s{};\n}}\n", i + 1));
-            } else {
-                text.push_str("    true -> rotate;\n}\n");
-            }
-        }
+        let text = nested_program(levels, |l| {
+            format!("    p{} & p{} -> move;\n", l % 17, l % 5)
+        });
         let netlist = trc_netlist::compile(&text, None).expect("compiles");
         let options = EvalOptions::default();
         let mut jit = FastEvaluator::with_strategy(&netlist, options, Strategy::Jit);
@@ -388,25 +408,19 @@ fn jit_handles_deep_nesting() {
 /// a quarter of a default thread's.
 #[test]
 fn jit_deep_nesting_fits_a_small_stack() {
-    let mut text = String::new();
     let levels = 250;
-    for i in 0..levels {
-        let main = if i == 0 { "main " } else { "" };
-        text.push_str(&format!("{main}seq s{i} {{\n"));
-        for r in 0..63 {
-            text.push_str(&format!(
-                "    p{} & p{} & !p{} -> move;\n",
-                (i + r) % 29,
-                (i * 7 + r) % 31,
-                r % 5
-            ));
-        }
-        if i + 1 < levels {
-            text.push_str(&format!("    true -> s{};\n}}\n", i + 1));
-        } else {
-            text.push_str("    true -> rotate;\n}\n");
-        }
-    }
+    let text = nested_program(levels, |l| {
+        (0..63)
+            .map(|r| {
+                format!(
+                    "    p{} & p{} & !p{} -> move;\n",
+                    (l + r) % 29,
+                    (l * 7 + r) % 31,
+                    r % 5
+                )
+            })
+            .collect()
+    });
     let netlist = trc_netlist::compile(&text, None).expect("compiles");
     let options = EvalOptions::default();
     let mut jit = FastEvaluator::with_strategy(&netlist, options, Strategy::Jit);
@@ -415,16 +429,9 @@ fn jit_deep_nesting_fits_a_small_stack() {
     // walks all 250 levels.
     let zeros = vec![0.0; netlist.inputs.len()];
     let bottom = netlist.blocks.len() as u32 - 1;
-    std::thread::scope(|s| {
-        std::thread::Builder::new()
-            .stack_size(512 * 1024)
-            .spawn_scoped(s, || {
-                jit.eval(&zeros);
-                assert_eq!(jit.activation(bottom), 1.0);
-            })
-            .expect("spawns")
-            .join()
-            .expect("the walk fits the stack");
+    on_stack(512 * 1024, || {
+        jit.eval(&zeros);
+        assert_eq!(jit.activation(bottom), 1.0);
     });
 }
 
@@ -434,23 +441,16 @@ fn jit_deep_nesting_fits_a_small_stack() {
 /// reference's results.
 #[test]
 fn big_frames_nested_deep_fit_a_small_stack() {
-    let mut text = String::new();
-    let levels = 60;
-    for l in 0..levels {
-        let main = if l == 0 { "main " } else { "" };
-        // Every percept's value is live from the `&`s to the `|`s.
+    let text = nested_program(60, |l| {
+        // Every percept's value is live from the `|`s to the `&`s.
         let all: Vec<String> = (0..1000).map(|i| format!("p{l}x{i}")).collect();
-        text.push_str(&format!(
-            "{main}seq s{l} {{\n    r{l} & ({}) & ({}) -> move;\n",
+        let reversed: Vec<String> = all.iter().rev().cloned().collect();
+        format!(
+            "    r{l} & ({}) & ({}) -> move;\n",
             all.join(" | "),
-            all.iter().rev().cloned().collect::<Vec<_>>().join(" & ")
-        ));
-        if l + 1 < levels {
-            text.push_str(&format!("    true -> s{};\n}}\n", l + 1));
-        } else {
-            text.push_str("    true -> rotate;\n}\n");
-        }
-    }
+            reversed.join(" & ")
+        )
+    });
     let netlist = trc_netlist::compile(&text, None).expect("compiles");
     for mode in [Mode::Crisp, Mode::Fuzzy] {
         let options = EvalOptions {
@@ -461,14 +461,7 @@ fn big_frames_nested_deep_fit_a_small_stack() {
         let mut auto = FastEvaluator::new(&netlist, options);
         let zeros = vec![0.0; netlist.inputs.len()];
         reference.eval(&zeros);
-        std::thread::scope(|s| {
-            std::thread::Builder::new()
-                .stack_size(384 * 1024)
-                .spawn_scoped(s, || auto.eval(&zeros))
-                .expect("spawns")
-                .join()
-                .expect("the tick fits the stack");
-        });
+        on_stack(384 * 1024, || auto.eval(&zeros));
         let bottom = netlist.blocks.len() as u32 - 1;
         assert_eq!(reference.activation(bottom), 1.0, "{mode:?}");
         for b in 0..netlist.blocks.len() as u32 {
