@@ -261,6 +261,19 @@ impl Blender {
         }
     }
 
+    /// The commands from the actions of `blocks` (in block order), with
+    /// their activations in `act`: the blend of walks that know which
+    /// blocks they reached, every other block's contribution being 0.
+    pub(crate) fn blend(&mut self, blocks: &[u32], act: &[f64], outputs: &BlockOutputs) {
+        self.start();
+        for &b in blocks {
+            for &(channel, value) in outputs.of(b) {
+                self.add(channel as usize, act[b as usize], value);
+            }
+        }
+        self.finish();
+    }
+
     pub(crate) fn is_max(&self) -> bool {
         self.blend == Blend::Max
     }
@@ -372,73 +385,7 @@ impl<'n> FastEvaluator<'n> {
     }
 
     pub fn with_strategy(netlist: &'n Netlist, options: EvalOptions, strategy: Strategy) -> Self {
-        let crisp = options.mode == Mode::Crisp;
-        let table = match strategy {
-            Strategy::Auto | Strategy::Table if crisp => Table::new(netlist, &options, true),
-            Strategy::NoJit if crisp => Table::new(netlist, &options, false),
-            _ => None,
-        };
-        let gates = netlist.gate_count();
-        let jit_gates = match options.tnorm {
-            _ if crisp => AUTO_JIT_CRISP_GATES,
-            TNorm::Min => AUTO_JIT_FUZZY_MIN_GATES,
-            _ => AUTO_JIT_FUZZY_GATES,
-        };
-        let jit = match strategy {
-            _ if table.is_some() => None,
-            Strategy::Auto if gates <= jit_gates => {
-                Shape::of(netlist).and_then(|shape| Jit::new(netlist, &shape, &options))
-            }
-            Strategy::Jit => {
-                Shape::of(netlist).and_then(|shape| Jit::new(netlist, &shape, &options))
-            }
-            _ => None,
-        };
-        let strategy = match strategy {
-            _ if table.is_some() => Strategy::Table,
-            _ if jit.is_some() => Strategy::Jit,
-            // Below a few dozen gates the walk's bookkeeping costs more than
-            // the gates it skips (measured on bar_grab.tr).
-            Strategy::Auto | Strategy::NoJit if crisp && gates >= AUTO_LAZY_GATES => Strategy::Lazy,
-            Strategy::Auto | Strategy::NoJit => Strategy::Chain,
-            s => s,
-        };
-        let shape = match strategy {
-            Strategy::Lazy | Strategy::Chain => Shape::of(netlist),
-            _ => None,
-        };
-        let plan = match (strategy, shape) {
-            _ if table.is_some() => table.map(Plan::Table),
-            _ if jit.is_some() => jit.map(Plan::Jit),
-            // Crisp only: where a fuzzy walk stops (the enable exactly 0), the
-            // circuit may compute −0 for a later rule, `T(−0, K)`.
-            (Strategy::Lazy, Some(shape)) if crisp => {
-                Lazy::new(netlist, shape, &options).map(Plan::Lazy)
-            }
-            (Strategy::Chain, Some(shape)) => Chain::wants(netlist, &shape).map(|wants| {
-                let mut roots = wants.roots.clone();
-                roots.push(netlist.goal);
-                let tape = Batched::new(
-                    &netlist.nodes,
-                    netlist.inputs.len(),
-                    &closure(&netlist.nodes, &roots),
-                    &roots,
-                    &options,
-                );
-                let chain = Chain::new(netlist, &shape, &wants, |g| {
-                    tape.slot(g)
-                        .expect("the tape computes every gate the chain reads")
-                });
-                Plan::Chain {
-                    act: vec![0.0; netlist.blocks.len() + 1],
-                    enable: vec![0.0; netlist.instances.len()],
-                    tape,
-                    chain,
-                }
-            }),
-            _ => None,
-        };
-        let plan = plan.unwrap_or_else(|| {
+        let plan = Self::plan(netlist, &options, strategy).unwrap_or_else(|| {
             let all: Vec<u32> = (0..netlist.nodes.len() as u32).collect();
             let mut roots: Vec<u32> = netlist.blocks.iter().map(|b| b.activate).collect();
             roots.push(netlist.goal);
@@ -466,6 +413,70 @@ impl<'n> FastEvaluator<'n> {
             outputs: BlockOutputs::new(netlist),
             blender: Blender::new(options.blend, netlist.channels.len()),
         }
+    }
+
+    /// The plan `strategy` asks for, trying in turn the table, the JIT and
+    /// the interpreted walks; `None` for the full tape (asked for, or what
+    /// every other plan falls back to).
+    fn plan(netlist: &Netlist, options: &EvalOptions, strategy: Strategy) -> Option<Plan> {
+        let crisp = options.mode == Mode::Crisp;
+        if strategy == Strategy::Full {
+            return None;
+        }
+        if crisp && matches!(strategy, Strategy::Auto | Strategy::Table | Strategy::NoJit) {
+            let jit = strategy != Strategy::NoJit;
+            if let Some(table) = Table::new(netlist, options, jit) {
+                return Some(Plan::Table(table));
+            }
+        }
+        let shape = Shape::of(netlist)?;
+        let gates = netlist.gate_count();
+        let jit_gates = match options.tnorm {
+            _ if crisp => AUTO_JIT_CRISP_GATES,
+            TNorm::Min => AUTO_JIT_FUZZY_MIN_GATES,
+            _ => AUTO_JIT_FUZZY_GATES,
+        };
+        let try_jit = match strategy {
+            Strategy::Auto => gates <= jit_gates,
+            Strategy::Jit => true,
+            _ => false,
+        };
+        if try_jit && let Some(jit) = Jit::new(netlist, &shape, options) {
+            return Some(Plan::Jit(jit));
+        }
+        let lazy = match strategy {
+            // Below a few dozen gates the walk's bookkeeping costs more than
+            // the gates it skips (measured on bar_grab.tr).
+            Strategy::Auto | Strategy::NoJit => crisp && gates >= AUTO_LAZY_GATES,
+            // Crisp only: where a fuzzy walk stops (the enable exactly 0),
+            // the circuit may compute −0 for a later rule, `T(−0, K)`.
+            Strategy::Lazy if crisp => true,
+            Strategy::Chain => false,
+            _ => return None,
+        };
+        if lazy {
+            return Lazy::new(netlist, shape, options).map(Plan::Lazy);
+        }
+        let wants = Chain::wants(netlist, &shape)?;
+        let mut roots = wants.roots.clone();
+        roots.push(netlist.goal);
+        let tape = Batched::new(
+            &netlist.nodes,
+            netlist.inputs.len(),
+            &closure(&netlist.nodes, &roots),
+            &roots,
+            options,
+        );
+        let chain = Chain::new(netlist, &shape, &wants, |g| {
+            tape.slot(g)
+                .expect("the tape computes every gate the chain reads")
+        });
+        Some(Plan::Chain {
+            act: vec![0.0; netlist.blocks.len() + 1],
+            enable: vec![0.0; netlist.instances.len()],
+            tape,
+            chain,
+        })
     }
 
     pub fn netlist(&self) -> &'n Netlist {

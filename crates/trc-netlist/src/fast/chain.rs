@@ -189,14 +189,8 @@ impl Chain {
                 nk_zero: nk == zero,
             });
         }
-        let mut owner = vec![0u32; shape.k.len()];
-        for i in 0..shape.inst_ranges.len() {
-            for &b in shape.blocks_of(i) {
-                owner[b as usize] = i as u32;
-            }
-        }
         let mut segments: Vec<Segment> = Vec::new();
-        for (b, &inst) in owner.iter().enumerate() {
+        for (b, &inst) in shape.owner.iter().enumerate() {
             match segments.last_mut() {
                 Some(s) if s.inst == inst => s.end = b as u32 + 1,
                 _ => segments.push(Segment {

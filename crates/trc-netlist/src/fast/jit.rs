@@ -39,7 +39,7 @@
 //! checks it.
 //!
 //! Safety: the generated code reads `inputs[i]` for input indices `i`
-//! checked against the netlist before compiling ([`fits`]), writes `act[b]`
+//! checked against the netlist before compiling (`Netlist::validate`), writes `act[b]`
 //! for the netlist's blocks, `active[0]` and `active[1 + j]` (each block is
 //! recorded at most once per tick: the code has no loops), and `out[c]` for
 //! `c ≤ channels`, and in fuzzy mode `state[j]` for `j < instances + 3 ·
@@ -62,7 +62,7 @@ use cranelift_jit::{JITBuilder, JITModule};
 use cranelift_module::{FuncId, Linkage, Module, default_libcall_names};
 use rustc_hash::FxHashMap;
 
-use super::lazy::{first_true, monotone};
+use super::lazy::threshold;
 use super::shape::Shape;
 use super::{Blender, BlockOutputs};
 use crate::eval::{Blend, EvalOptions, Mode, TNorm};
@@ -169,13 +169,7 @@ impl Jit {
             )
         };
         if self.crisp {
-            blender.start();
-            for &b in self.fired() {
-                for &(channel, value) in outputs.of(b) {
-                    blender.add(channel as usize, self.act[b as usize], value);
-                }
-            }
-            blender.finish();
+            blender.blend(self.fired(), &self.act, outputs);
         }
     }
 
@@ -209,20 +203,14 @@ fn ordered(netlist: &Netlist, shape: &Shape) -> bool {
     shape.depth_first() && super::chain::Chain::wants(netlist, shape).is_some()
 }
 
-/// Every offset the code uses fits its 32-bit displacement, and every input
-/// a gate reads exists (checked here, not only by [`Netlist::validate`]: a
-/// netlist built in code skips that, and generated code has no bounds
-/// checks).
+/// Every offset the code uses fits its 32-bit displacement (the indices
+/// themselves are checked by [`Netlist::validate`], which the JIT requires:
+/// generated code has no bounds checks).
 fn fits(netlist: &Netlist) -> bool {
     let max = (i32::MAX / 8) as usize;
-    let inputs = netlist.inputs.len();
-    inputs < max
+    netlist.inputs.len() < max
         && netlist.blocks.len() < max
         && netlist.instances.len() + 3 * netlist.channels.len() < max
-        && netlist.nodes.iter().all(|node| match *node {
-            Node::Percept(i) | Node::Member(i, _) | Node::Cmp(i, ..) => (i as usize) < inputs,
-            _ => true,
-        })
 }
 
 /// A crisp walk's code is split into functions of at most this many rules
@@ -261,6 +249,19 @@ struct Group {
     inst: u32,
     start: u32,
     end: u32,
+}
+
+impl Group {
+    fn rules(self, shape: &Shape) -> &[u32] {
+        &shape.blocks_of(self.inst as usize)[self.start as usize..self.end as usize]
+    }
+
+    /// The instances its rules call, in rule order.
+    fn callees(self, shape: &Shape) -> impl Iterator<Item = u32> + '_ {
+        self.rules(shape)
+            .iter()
+            .flat_map(|&b| shape.callees(b).iter().copied())
+    }
 }
 
 /// How hard Cranelift works on a module's code.
@@ -358,12 +359,6 @@ fn define(
             .map(|s| (s, (s + FUZZY_CHUNK as u32).min(blocks)))
             .collect()
     };
-    let mut owner = vec![0u32; netlist.blocks.len()];
-    for i in 0..shape.inst_ranges.len() {
-        for &b in shape.blocks_of(i) {
-            owner[b as usize] = i as u32;
-        }
-    }
     let tick = module.declare_function("tick", Linkage::Local, &sig).ok()?;
     let ids: Vec<FuncId> = (0..groups.len() + chunks.len())
         .map(|_| module.declare_anonymous_function(&sig).ok())
@@ -384,13 +379,7 @@ fn define(
         let callees: Vec<u32> = match group {
             None if crisp => vec![shape.entry],
             None => Vec::new(),
-            Some(g) => shape.blocks_of(g.inst as usize)[g.start as usize..g.end as usize]
-                .iter()
-                .flat_map(|&b| {
-                    let (s, e) = shape.kids[b as usize];
-                    shape.children[s as usize..e as usize].iter().copied()
-                })
-                .collect(),
+            Some(g) => g.callees(shape).collect(),
         };
         for inst in callees {
             let (s, e) = inst_groups[inst as usize];
@@ -414,12 +403,12 @@ fn define(
         let mut emit = Emit::new(b, netlist, options, ptr, &mut memo, calls, &inst_groups);
         let ok = match (group, chunk) {
             (Some(g), _) => emit.crisp_group(shape, g),
-            (_, Some(range)) => emit.fuzzy_chunk(shape, &owner, range),
+            (_, Some(range)) => emit.fuzzy_chunk(shape, range),
             _ if crisp => emit.crisp_tick(shape),
-            _ => emit.fuzzy_tick(shape, &owner, chunks.len() as u32),
+            _ => emit.fuzzy_tick(shape, chunks.len() as u32),
         };
         let Emit { mut b, .. } = emit;
-        memo.forget(0);
+        memo.forget();
         if !ok || memo.emitted - emitted > MAX_FUNCTION_GATES {
             return None;
         }
@@ -437,10 +426,8 @@ fn define(
         let mut order = vec![shape.entry];
         let mut i = 0;
         while i < order.len() {
-            let inst = order[i] as usize;
-            for &b in shape.blocks_of(inst) {
-                let (s, e) = shape.kids[b as usize];
-                order.extend_from_slice(&shape.children[s as usize..e as usize]);
+            for &b in shape.blocks_of(order[i] as usize) {
+                order.extend_from_slice(shape.callees(b));
             }
             i += 1;
         }
@@ -449,16 +436,9 @@ fn define(
             let (s, e) = inst_groups[inst as usize];
             need[inst as usize] = (s..e)
                 .map(|g| {
-                    let grp = groups[g as usize];
-                    let rules =
-                        &shape.blocks_of(inst as usize)[grp.start as usize..grp.end as usize];
-                    let callee = rules
-                        .iter()
-                        .flat_map(|&b| {
-                            let (s, e) = shape.kids[b as usize];
-                            shape.children[s as usize..e as usize].iter()
-                        })
-                        .map(|&c| need[c as usize])
+                    let callee = groups[g as usize]
+                        .callees(shape)
+                        .map(|c| need[c as usize])
                         .max()
                         .unwrap_or(0);
                     frames[1 + g as usize].saturating_add(callee)
@@ -554,7 +534,8 @@ impl Index {
         assert!(inputs.len() >= self.inputs, "one value per netlist input");
         let null = std::ptr::null_mut();
         // SAFETY: the code reads only `inputs[i]` for the netlist's inputs
-        // (checked by `fits`), of which `inputs` has at least as many.
+        // (checked by `Netlist::validate`), of which `inputs` has at least
+        // as many.
         unsafe { (self.code.tick)(inputs.as_ptr(), null, null.cast(), null) }
     }
 }
@@ -569,12 +550,7 @@ fn depth(shape: &Shape) -> usize {
             break;
         }
         for &b in shape.blocks_of(inst as usize) {
-            let (s, e) = shape.kids[b as usize];
-            todo.extend(
-                shape.children[s as usize..e as usize]
-                    .iter()
-                    .map(|&c| (c, d + 1)),
-            );
+            todo.extend(shape.callees(b).iter().map(|&c| (c, d + 1)));
         }
     }
     deepest
@@ -586,7 +562,7 @@ struct Memo {
     memo: Vec<Option<Value>>,
     /// Gates in the cone being collected.
     collecting: Vec<bool>,
-    /// Gates memoised, in order, so that a scope can be forgotten.
+    /// Gates memoised, so that they can be forgotten when a function ends.
     log: Vec<u32>,
     todo: Vec<u32>,
     cone: Vec<u32>,
@@ -610,9 +586,9 @@ impl Memo {
         }
     }
 
-    /// Forgets every gate memoised since `mark`.
-    fn forget(&mut self, mark: usize) {
-        for x in self.log.drain(mark..) {
+    /// Forgets every gate memoised: the next function cannot use them.
+    fn forget(&mut self) {
+        for x in self.log.drain(..) {
             self.memo[x as usize] = None;
         }
     }
@@ -737,8 +713,17 @@ impl<'a, 'f> Emit<'a, 'f> {
     /// One gate, its operands computed.
     fn gate(&mut self, g: u32) -> Value {
         let crisp = self.crisp_mode();
-        let cut = self.opts.cut;
-        match self.nodes[g as usize] {
+        let node = &self.nodes[g as usize];
+        if crisp && let Some((i, t, neg)) = threshold(node, self.opts.cut) {
+            let (x, t) = (self.input(i), self.f64(t));
+            let cc = if neg {
+                FloatCC::LessThan
+            } else {
+                FloatCC::GreaterThanOrEqual
+            };
+            return self.b.ins().fcmp(cc, x, t);
+        }
+        match *node {
             Node::Const(c) => {
                 let c = self.opts.cut(c);
                 if crisp {
@@ -747,34 +732,15 @@ impl<'a, 'f> Emit<'a, 'f> {
                     self.f64(c)
                 }
             }
-            Node::Percept(i) => {
-                let x = self.input(i);
-                if crisp {
-                    let t = self.f64(cut);
-                    self.b.ins().fcmp(FloatCC::GreaterThanOrEqual, x, t)
-                } else {
-                    x
-                }
-            }
+            Node::Percept(i) => self.input(i),
             Node::Member(i, m) => {
                 let x = self.input(i);
-                match (crisp, m) {
-                    // `up` rises and `down` falls monotonically: one compare
-                    // with the input at which the cut value changes.
-                    (true, Membership::Up(..)) if monotone(m) => {
-                        let t = self.f64(first_true(|x| m.eval(x) >= cut));
-                        self.b.ins().fcmp(FloatCC::GreaterThanOrEqual, x, t)
-                    }
-                    (true, Membership::Down(..)) if monotone(m) => {
-                        let t = self.f64(first_true(|x| m.eval(x) < cut));
-                        self.b.ins().fcmp(FloatCC::LessThan, x, t)
-                    }
-                    (true, _) => {
-                        let v = self.member(m, x);
-                        let t = self.f64(cut);
-                        self.b.ins().fcmp(FloatCC::GreaterThanOrEqual, v, t)
-                    }
-                    (false, _) => self.member(m, x),
+                let v = self.member(m, x);
+                if crisp {
+                    let t = self.f64(self.opts.cut);
+                    self.b.ins().fcmp(FloatCC::GreaterThanOrEqual, v, t)
+                } else {
+                    v
                 }
             }
             Node::Cmp(i, op, th) => {
@@ -787,7 +753,7 @@ impl<'a, 'f> Emit<'a, 'f> {
                     Compare::Ge => FloatCC::GreaterThanOrEqual,
                 };
                 let bit = self.b.ins().fcmp(cc, x, t);
-                if crisp { bit } else { self.select01(bit) }
+                self.select01(bit)
             }
             Node::Not(a) => {
                 let a = self.operand(a);
@@ -952,7 +918,7 @@ impl<'a, 'f> Emit<'a, 'f> {
 
     /// Fuzzy, the tick: the goal, then every block (inline, or by calling
     /// `chunks` chunk functions in turn), then the blend's finish.
-    fn fuzzy_tick(&mut self, shape: &Shape, owner: &[u32], chunks: u32) -> bool {
+    fn fuzzy_tick(&mut self, shape: &Shape, chunks: u32) -> bool {
         let netlist = self.netlist;
         let Some(goal) = self.value(netlist.goal) else {
             return false;
@@ -963,7 +929,7 @@ impl<'a, 'f> Emit<'a, 'f> {
         let mut accs = FxHashMap::default();
         if chunks == 0 {
             let all = (0, netlist.blocks.len() as u32);
-            if !self.fuzzy_blocks(shape, owner, all, &mut accs, true) {
+            if !self.fuzzy_blocks(shape, all, &mut accs, true) {
                 return false;
             }
         } else {
@@ -1006,9 +972,9 @@ impl<'a, 'f> Emit<'a, 'f> {
 
     /// Fuzzy, one chunk of blocks: its enables and channel sums come from
     /// and go back to the state buffer.
-    fn fuzzy_chunk(&mut self, shape: &Shape, owner: &[u32], range: (u32, u32)) -> bool {
+    fn fuzzy_chunk(&mut self, shape: &Shape, range: (u32, u32)) -> bool {
         let mut accs = FxHashMap::default();
-        if !self.fuzzy_blocks(shape, owner, range, &mut accs, false) {
+        if !self.fuzzy_blocks(shape, range, &mut accs, false) {
             return false;
         }
         let base = self.netlist.instances.len();
@@ -1039,7 +1005,6 @@ impl<'a, 'f> Emit<'a, 'f> {
     fn fuzzy_blocks(
         &mut self,
         shape: &Shape,
-        owner: &[u32],
         range: (u32, u32),
         accs: &mut FxHashMap<u32, [Value; 3]>,
         whole: bool,
@@ -1052,7 +1017,7 @@ impl<'a, 'f> Emit<'a, 'f> {
         let mut actions = netlist.actions[first..].iter().peekable();
         let blend = self.opts.blend;
         for b in range.0..range.1 {
-            let inst = owner[b as usize];
+            let inst = shape.owner[b as usize];
             let e = if shape.blocks_of(inst as usize)[0] == b {
                 netlist.instances[inst as usize]
                     .caller
@@ -1170,9 +1135,8 @@ impl<'a, 'f> Emit<'a, 'f> {
     /// returns 1 when the walk goes on past its last rule, else 0.
     fn crisp_group(&mut self, shape: &Shape, group: Group) -> bool {
         let nodes = self.nodes;
-        let rules = &shape.blocks_of(group.inst as usize)[group.start as usize..group.end as usize];
         let stop = self.b.create_block();
-        for &blk in rules {
+        for &blk in group.rules(shape) {
             let (k, nk) = (shape.k[blk as usize], shape.nk[blk as usize]);
             let Some(kv) = self.value(k) else {
                 return false;
@@ -1195,8 +1159,7 @@ impl<'a, 'f> Emit<'a, 'f> {
             };
             self.b.switch_to_block(fire);
             self.record(blk);
-            let (start, end) = shape.kids[blk as usize];
-            for &kid in &shape.children[start as usize..end as usize] {
+            for &kid in shape.callees(blk) {
                 self.call_instance(kid);
             }
             self.b.ins().jump(after_fire, &[]);

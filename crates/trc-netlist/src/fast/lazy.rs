@@ -61,23 +61,7 @@ impl Quad {
             mask: (1 << leaves.len()) - 1,
         };
         for j in 0..4 {
-            let (input, t, neg) = match nodes[leaves[j.min(leaves.len() - 1)] as usize] {
-                Node::Percept(i) => (i, cut, false),
-                Node::Cmp(i, Compare::Ge, t) => (i, t, false),
-                Node::Cmp(i, Compare::Gt, t) => (i, t.next_up(), false),
-                Node::Cmp(i, Compare::Lt, t) => (i, t, true),
-                Node::Cmp(i, Compare::Le, t) => (i, t.next_up(), true),
-                // `up` rises and `down` falls monotonically, in floating
-                // point too (rounding is monotone), so after the cut each is
-                // one comparison with the first input at which it changes.
-                Node::Member(i, m @ Membership::Up(..)) if monotone(m) => {
-                    (i, first_true(|x| m.eval(x) >= cut), false)
-                }
-                Node::Member(i, m @ Membership::Down(..)) if monotone(m) => {
-                    (i, first_true(|x| m.eval(x) < cut), true)
-                }
-                _ => return None,
-            };
+            let (input, t, neg) = threshold(&nodes[leaves[j.min(leaves.len() - 1)] as usize], cut)?;
             q.input[j] = input;
             q.t[j] = t;
             q.neg |= (neg as u32) << j;
@@ -96,11 +80,35 @@ impl Quad {
     }
 }
 
+/// A crisp leaf as one comparison, `(input, t, neg)`: its bit is
+/// `(x ≥ t) != neg` for every finite input `x`. A percept is `x ≥ cut`;
+/// `x > t` is `x ≥ t⁺` (the next float above `t`), `x < t` is `!(x ≥ t)`
+/// and `x ≤ t` is `!(x ≥ t⁺)`; `up` rises and `down` falls monotonically,
+/// in floating point too (rounding is monotone), so after the cut each is
+/// one comparison with the first input at which it changes. `None` for the
+/// other leaves (triangles, trapezoids, memberships that can be NaN).
+pub(super) fn threshold(node: &Node, cut: f64) -> Option<(u32, f64, bool)> {
+    Some(match *node {
+        Node::Percept(i) => (i, cut, false),
+        Node::Cmp(i, Compare::Ge, t) => (i, t, false),
+        Node::Cmp(i, Compare::Gt, t) => (i, t.next_up(), false),
+        Node::Cmp(i, Compare::Lt, t) => (i, t, true),
+        Node::Cmp(i, Compare::Le, t) => (i, t.next_up(), true),
+        Node::Member(i, m @ Membership::Up(..)) if monotone(m) => {
+            (i, first_true(|x| m.eval(x) >= cut), false)
+        }
+        Node::Member(i, m @ Membership::Down(..)) if monotone(m) => {
+            (i, first_true(|x| m.eval(x) < cut), true)
+        }
+        _ => return None,
+    })
+}
+
 /// Whether `up`/`down` `m` is monotone and never NaN, so that its cut is one
 /// threshold: `(x − a) / (b − a)` is only computed for `a < x < b`, where it
 /// is finite exactly when `b − a` is (if `b − a` overflows, `x − a` can
 /// too, and ∞/∞ is NaN).
-pub(super) fn monotone(m: Membership) -> bool {
+fn monotone(m: Membership) -> bool {
     match m {
         Membership::Up(a, b) | Membership::Down(a, b) => (b - a).is_finite(),
         _ => false,
@@ -111,7 +119,7 @@ pub(super) fn monotone(m: Membership) -> bool {
 /// as `x` increases, is true (`+∞` if never): a binary search over the
 /// floats in order, so that `x ≥ first_true(holds)` is `holds(x)` for every
 /// finite `x`, to the last bit.
-pub(super) fn first_true(holds: impl Fn(f64) -> bool) -> f64 {
+fn first_true(holds: impl Fn(f64) -> bool) -> f64 {
     // Floats in order as integers: negatives reversed below the positives.
     let key = |x: f64| {
         let b = x.to_bits();
@@ -405,14 +413,7 @@ impl Lazy {
                 }
             }
         }
-        blender.start();
-        for &b in active.iter() {
-            let a = act[b as usize];
-            for &(channel, value) in outputs.of(b) {
-                blender.add(channel as usize, a, value);
-            }
-        }
-        blender.finish();
+        blender.blend(active, act, outputs);
     }
 }
 

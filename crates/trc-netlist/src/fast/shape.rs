@@ -21,6 +21,8 @@ pub(super) struct Shape {
     /// operand on a tie, so on `-0` against `+0` the operands' order shows.
     pub k_first: Vec<bool>,
     pub nk_first: Vec<bool>,
+    /// Per block, the instance whose chain it is in.
+    pub owner: Vec<u32>,
     /// Each instance's blocks, `inst_blocks[inst_ranges[i].0..inst_ranges[i].1]`.
     pub inst_blocks: Vec<u32>,
     pub inst_ranges: Vec<(u32, u32)>,
@@ -130,6 +132,7 @@ impl Shape {
             nk,
             k_first,
             nk_first,
+            owner,
             inst_blocks,
             inst_ranges,
             kids,
@@ -164,6 +167,12 @@ impl Shape {
             );
         }
         expected as usize == self.k.len()
+    }
+
+    /// The instances block `b` calls, ordered by their first block.
+    pub fn callees(&self, b: u32) -> &[u32] {
+        let (s, e) = self.kids[b as usize];
+        &self.children[s as usize..e as usize]
     }
 
     /// The instance's blocks in chain order.
