@@ -147,10 +147,8 @@ impl Jit {
     #[inline]
     pub fn run(&mut self, inputs: &[f64], outputs: &BlockOutputs, blender: &mut Blender) {
         assert!(inputs.len() >= self.inputs, "one value per netlist input");
-        if let Some((&n, rest)) = self.active.split_first() {
-            for &b in &rest[..(n as usize).min(rest.len())] {
-                self.act[b as usize] = 0.0;
-            }
+        for &b in fired(&self.active) {
+            self.act[b as usize] = 0.0;
         }
         // SAFETY: the buffers have the lengths the code was compiled for
         // (see the module's documentation), and `inputs` at least as many
@@ -179,10 +177,7 @@ impl Jit {
 
     /// Crisp: the blocks that fired in the last tick, in block order.
     pub fn fired(&self) -> &[u32] {
-        match self.active.split_first() {
-            Some((&n, rest)) => &rest[..(n as usize).min(rest.len())],
-            None => &[],
-        }
+        fired(&self.active)
     }
 
     /// Fuzzy: the blended commands of the last tick.
@@ -192,6 +187,15 @@ impl Jit {
 
     pub fn goal(&self) -> f64 {
         self.out[self.out.len() - 1]
+    }
+}
+
+/// The blocks recorded in `active` (its count, then the blocks; empty in
+/// fuzzy mode).
+fn fired(active: &[u32]) -> &[u32] {
+    match active.split_first() {
+        Some((&n, rest)) => &rest[..(n as usize).min(rest.len())],
+        None => &[],
     }
 }
 
