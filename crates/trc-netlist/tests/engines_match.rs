@@ -129,6 +129,23 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
             }
         }
         let want: Vec<f64> = reference.commands().to_vec();
+        // The max blend picks the first of the most activated contributions:
+        // where two others are within rounding of the best, an engine that
+        // agrees only within rounding may pick another, and the channel's
+        // command jumps. Those channels are compared for the exact engines
+        // only.
+        let tied = |c: usize| {
+            let of_c = || netlist.actions.iter().filter(|a| a.channel as usize == c);
+            let best = of_c()
+                .map(|a| reference.activation(a.block))
+                .fold(0.0, f64::max);
+            of_c()
+                .filter(|a| best > 0.0 && (reference.activation(a.block) - best).abs() <= TOLERANCE)
+                .map(|a| (reference.activation(a.block) * a.value).to_bits())
+                .collect::<std::collections::HashSet<_>>()
+                .len()
+                > 1
+        };
         let all: [(&str, &[f64]); 9] = [
             ("fast auto", auto.commands()),
             ("fast full", full.commands()),
@@ -144,6 +161,9 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
             prop_assert_eq!(got.len(), want.len());
             let exact = engine.starts_with("fast");
             for (c, (&x, &y)) in got.iter().zip(&want).enumerate() {
+                if !exact && blend == Blend::Max && tied(c) {
+                    continue;
+                }
                 prop_assert!(
                     if exact {
                         x.to_bits() == y.to_bits()
@@ -181,6 +201,14 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
         prop_assert_eq!(got, want, "interp active {}", ctx());
     }
     Ok(())
+}
+
+/// A max blend where two rules tie on a channel to within rounding (found by
+/// CI): the tree-walking interpreter, exact only within rounding, may pick
+/// the other rule; the exact engines must not.
+#[test]
+fn max_blend_near_ties() {
+    check(7321329014273866060, Mode::Fuzzy, TNorm::Min).expect("agrees");
 }
 
 proptest! {
