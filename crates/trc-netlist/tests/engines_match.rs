@@ -4,7 +4,9 @@
 //! crisp with a lower cut, and fuzzy with all three T-norms, every blend):
 //! the fast evaluator with each strategy gives every rule's activation, every
 //! command and the goal equal to the reference's to the bit; the
-//! tree-walking interpreter and the naive figure-2b circuit within 1e-9.
+//! tree-walking interpreter and the naive figure-2b circuit within 1e-9
+//! (but for max-blended channels whose best contributions tie within
+//! rounding, where they may pick another rule).
 
 mod common;
 
@@ -130,7 +132,7 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
         }
         let want: Vec<f64> = reference.commands().to_vec();
         // The max blend picks the first of the most activated contributions:
-        // where two others are within rounding of the best, an engine that
+        // where two are within rounding of the best, an engine that
         // agrees only within rounding may pick another, and the channel's
         // command jumps. Those channels are compared for the exact engines
         // only.
