@@ -1,7 +1,7 @@
 //! `trc check` through the binary: every program in `tests/check/` against
 //! its snapshot (the exact diagnostics), and the example programs clean.
 
-use crate::util::{root, trc};
+use crate::util::{root, temp_dir, trc};
 
 #[test]
 fn check_fixtures_give_their_diagnostics() {
@@ -71,10 +71,9 @@ fn warnings_exit_0_unless_denied() {
 
 #[test]
 fn compile_and_run_print_warnings_unless_quiet() {
-    let out = trc(
-        &["compile", "tests/check/dead_rules.tr", "-o", "/dev/null"],
-        "",
-    );
+    // Never `-o /dev/null`: the suite runs as root in CI.
+    let netlist = temp_dir("warnings").join("dead_rules.ron").display().to_string();
+    let out = trc(&["compile", "tests/check/dead_rules.tr", "-o", &netlist], "");
     assert_eq!(out.code, 0);
     assert!(out.stderr.contains("warning[T0002]"), "{}", out.stderr);
     let out = trc(
@@ -82,7 +81,7 @@ fn compile_and_run_print_warnings_unless_quiet() {
             "compile",
             "tests/check/dead_rules.tr",
             "-o",
-            "/dev/null",
+            &netlist,
             "--quiet",
         ],
         "",

@@ -333,7 +333,8 @@ fn deep_nesting_never_overflows() {
         "somewhat very ".repeat(50_000)
     );
     let program = write_program(&dir, "hedges.tr", &somewhat);
-    assert_eq!(trc(&["compile", &program, "-o", "/dev/null"], "").code, 0);
+    let out = dir.join("hedges.ron").display().to_string();
+    assert_eq!(trc(&["compile", &program, "-o", &out], "").code, 0);
 }
 
 /// A 10 MB program compiles (long `&` chains and many rules are flat lists).
