@@ -282,6 +282,25 @@ impl Check<'_> {
         Ok(())
     }
 
+    /// A name holds no control characters (`char::is_control`). The message
+    /// shows the name escaped, so that it cannot itself do what it is
+    /// rejected for.
+    fn plain_name(&self, path: &str, name: &str, what: &str) -> Result<(), Diagnostic> {
+        let Some(bad) = name.chars().find(|ch| ch.is_control()) else {
+            return Ok(());
+        };
+        Err(self.error(
+            "W0013",
+            path,
+            format!(
+                "{what} {name:?} contains the control character U+{:04X}",
+                u32::from(bad)
+            ),
+            "control character in this name",
+            "names are printed in traces (table, CSV, JSON) and messages; use letters, digits, spaces and punctuation, without newlines, tabs or other control characters".into(),
+        ))
+    }
+
     fn positive(&self, path: &str, x: f64, what: &str) -> Result<(), Diagnostic> {
         self.finite(path, x)?;
         if x <= 0.0 {
@@ -488,6 +507,15 @@ fn validate(c: &Check, f: &WorldFile) -> Result<(), Diagnostic> {
             "add at least one bar: `(name: \"a\", center: (12.0, 11.0), angle: 0.4, length: 2.0)`"
                 .into(),
         ));
+    }
+    // Control characters first: every later message quotes names, and
+    // traces print them into tables and CSV rows, where a newline or an
+    // escape sequence would forge rows or rewrite the terminal.
+    for (i, bar) in f.bars.iter().enumerate() {
+        c.plain_name(&format!("bars[{i}].name"), &bar.name, "a bar's name")?;
+    }
+    if let Some(target) = &b.target {
+        c.plain_name("bot.target", target, "the bot's target")?;
     }
     for (i, bar) in f.bars.iter().enumerate() {
         let path = format!("bars[{i}].name");
