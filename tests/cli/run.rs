@@ -240,3 +240,44 @@ fn bad_world_file_is_located() {
             .is_ok()
     );
 }
+
+/// A bar's name may hold commas and quotes; the CSV trace quotes it, so a
+/// CSV reader sees the header's number of columns on every row and the name
+/// intact in `bot.holding` once the bot grabs the bar.
+#[test]
+fn csv_quotes_names_with_commas_and_quotes() {
+    let name = r#"a,"b",9999"#;
+    let world = std::fs::read_to_string(crate::util::root().join("programs/botworld.ron"))
+        .expect("default world")
+        .replace(r#""a""#, &format!("{name:?}"));
+    let path = temp_dir("csv-names").join("world.ron");
+    std::fs::write(&path, world).expect("world written");
+    let out = trc(
+        &[
+            "run",
+            "programs/bar_grab.tr",
+            "--world",
+            &path.display().to_string(),
+            "--format",
+            "csv",
+        ],
+        "",
+    );
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    let mut reader = csv::Reader::from_reader(out.stdout.as_bytes());
+    let header = reader.headers().expect("a header row").clone();
+    let holding = header
+        .iter()
+        .position(|h| h == "bot.holding")
+        .expect("a bot.holding column");
+    let rows: Vec<csv::StringRecord> = reader
+        .records()
+        .collect::<Result<_, _>>()
+        .expect("every row is CSV");
+    assert_eq!(rows.len(), 362, "one row per tick, goal at tick 361");
+    for row in &rows {
+        assert_eq!(row.len(), header.len(), "columns of {row:?}");
+    }
+    assert_eq!(&rows[rows.len() - 1][holding], name);
+    assert_eq!(&rows[0][holding], "");
+}

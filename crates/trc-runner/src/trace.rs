@@ -30,6 +30,56 @@ pub struct Writer<O: Write> {
     out: O,
     /// State fields grouped for JSON: (group, [(field, index)]).
     groups: Vec<(String, Vec<(String, usize)>)>,
+    /// The CSV encoder, for [`Format::Csv`] only.
+    csv: Option<Csv>,
+}
+
+/// Builds CSV records with the `csv` crate, which quotes a field whenever it
+/// holds a comma, a quote or a line break: a bar's name is user text, and
+/// written bare it could split a row into bogus columns or forge rows. Each
+/// record is encoded into a buffer and then written to the sink's output as
+/// a whole, so that records still stream tick by tick (a `csv::Writer` on the
+/// output itself would flush the output on every record).
+struct Csv {
+    record: csv::ByteRecord,
+    /// One field being formatted (a number, or the `active` column).
+    field: Vec<u8>,
+    encoded: Vec<u8>,
+}
+
+impl Csv {
+    fn new() -> Self {
+        Csv {
+            record: csv::ByteRecord::new(),
+            field: Vec::new(),
+            encoded: Vec::new(),
+        }
+    }
+
+    fn text(&mut self, s: &str) {
+        self.record.push_field(s.as_bytes());
+    }
+
+    fn number(&mut self, v: f64) -> io::Result<()> {
+        self.field.clear();
+        num(&mut self.field, v)?;
+        self.record.push_field(&self.field);
+        Ok(())
+    }
+
+    /// Encodes the record, writes it to `out` and starts the next one.
+    fn end_record(&mut self, out: &mut impl Write) -> io::Result<()> {
+        self.encoded.clear();
+        let mut encoder = csv::WriterBuilder::new()
+            .terminator(csv::Terminator::Any(b'\n'))
+            .buffer_capacity(256)
+            .from_writer(&mut self.encoded);
+        encoder.write_byte_record(&self.record)?;
+        encoder.flush()?;
+        drop(encoder);
+        self.record.clear();
+        out.write_all(&self.encoded)
+    }
 }
 
 impl<O: Write> Writer<O> {
@@ -38,6 +88,7 @@ impl<O: Write> Writer<O> {
             format,
             out,
             groups: Vec::new(),
+            csv: (format == Format::Csv).then(Csv::new),
         }
     }
 
@@ -54,6 +105,17 @@ pub fn summary_line(s: &Summary) -> String {
     };
     let unit = if s.ticks == 1 { "tick" } else { "ticks" };
     format!("{what} {} {unit} ({} s)", s.ticks, s.time)
+}
+
+/// A label as the table shows it: as is, or quoted with Rust's escapes if it
+/// holds a control character. Botworld rejects such names (W0013), but a
+/// table row must stay one line whatever a [`World`] labels its state with.
+fn table_text(s: &str) -> std::borrow::Cow<'_, str> {
+    if s.chars().any(char::is_control) {
+        format!("{s:?}").into()
+    } else {
+        s.into()
+    }
 }
 
 fn num(out: &mut impl Write, v: f64) -> io::Result<()> {
@@ -81,15 +143,18 @@ impl<O: Write> Sink for Writer<O> {
         let out = &mut self.out;
         match self.format {
             Format::Csv => {
-                out.write_all(b"tick,time")?;
+                let csv = self.csv.get_or_insert_with(Csv::new);
+                csv.text("tick");
+                csv.text("time");
                 for f in fields {
-                    write!(out, ",{f}")?;
+                    csv.text(f);
                 }
-                out.write_all(b",blocked,active")?;
+                csv.text("blocked");
+                csv.text("active");
                 for &c in runner.shown_channels() {
-                    write!(out, ",commands.{}", channels[c].name)?;
+                    csv.text(&format!("commands.{}", channels[c].name));
                 }
-                out.write_all(b"\n")
+                csv.end_record(out)
             }
             Format::Table => {
                 write!(out, "{:>6} {:>8}", "tick", "time")?;
@@ -159,37 +224,38 @@ impl<O: Write> Sink for Writer<O> {
                 out.write_all(b"}\n")
             }
             Format::Csv => {
-                write!(out, "{},", tick.tick)?;
-                num(out, tick.time)?;
+                let csv = self.csv.get_or_insert_with(Csv::new);
+                csv.text(&tick.tick.to_string());
+                csv.number(tick.time)?;
                 for v in state {
-                    out.write_all(b",")?;
                     match *v {
-                        StateValue::Number(v) => num(out, round9(v))?,
-                        // Labels are identifiers: no commas or quotes.
-                        StateValue::Label(l) => out.write_all(labels[l].as_bytes())?,
-                        StateValue::Null => {}
+                        StateValue::Number(v) => csv.number(round9(v))?,
+                        StateValue::Label(l) => csv.text(&labels[l]),
+                        StateValue::Null => csv.text(""),
                     }
                 }
-                write!(out, ",{},", tick.blocked)?;
+                csv.text(if tick.blocked { "true" } else { "false" });
+                // `active` is one column of `id=value` pairs joined by `;`.
+                csv.field.clear();
                 for (k, (block, a)) in runner.evaluator().active().enumerate() {
                     if k > 0 {
-                        out.write_all(b";")?;
+                        csv.field.push(b';');
                     }
-                    write!(out, "{}=", block.id)?;
-                    num(out, a)?;
+                    write!(csv.field, "{}=", block.id)?;
+                    num(&mut csv.field, a)?;
                 }
+                csv.record.push_field(&csv.field);
                 for &c in runner.shown_channels() {
-                    out.write_all(b",")?;
-                    num(out, runner.commands()[c])?;
+                    csv.number(runner.commands()[c])?;
                 }
-                out.write_all(b"\n")
+                csv.end_record(out)
             }
             Format::Table => {
                 write!(out, "{:>6} {:>8.3}", tick.tick, tick.time)?;
                 for v in state {
                     match *v {
                         StateValue::Number(v) => write!(out, " {:>8.3}", v + 0.0)?,
-                        StateValue::Label(l) => write!(out, " {:>8}", labels[l])?,
+                        StateValue::Label(l) => write!(out, " {:>8}", table_text(&labels[l]))?,
                         StateValue::Null => write!(out, " {:>8}", "-")?,
                     }
                 }
