@@ -22,6 +22,11 @@ pub struct Output {
 
 /// Runs `trc ARGS` in the repository root with `stdin` piped in.
 pub fn trc(args: &[&str], stdin: &str) -> Output {
+    trc_bytes(args, stdin.as_bytes())
+}
+
+/// [`trc`] with stdin given as bytes, which need not be UTF-8.
+pub fn trc_bytes(args: &[&str], stdin: &[u8]) -> Output {
     let mut child = Command::new(env!("CARGO_BIN_EXE_trc"))
         .args(args)
         .current_dir(root())
@@ -32,9 +37,9 @@ pub fn trc(args: &[&str], stdin: &str) -> Output {
         .spawn()
         .expect("trc starts");
     let mut pipe = child.stdin.take().expect("stdin");
-    let input = stdin.to_string();
+    let input = stdin.to_vec();
     let writer = std::thread::spawn(move || {
-        let _ = pipe.write_all(input.as_bytes());
+        let _ = pipe.write_all(&input);
     });
     let out = child.wait_with_output().expect("trc runs");
     writer.join().expect("stdin writer");

@@ -287,11 +287,22 @@ fn frame_case(seed: u64) -> Result<(), TestCaseError> {
             .to_string(),
     ];
     let mut rng = Rng(seed);
-    let text = mutated(&mut rng, &seeds);
+    let mut bytes = mutated(&mut rng, &seeds).into_bytes();
+    // A line as `trc eval` reads it is bytes: one case in four is cut at any
+    // byte (perhaps inside a character) or gets a stray non-ASCII byte.
+    match rng.below(8) {
+        0 => bytes.truncate(rng.below(bytes.len() + 1)),
+        1 => bytes.insert(rng.below(bytes.len() + 1), 0x80 + rng.below(0x80) as u8),
+        _ => {}
+    }
+    let text = match trc_netlist::json_frame::line_text(&bytes) {
+        Ok(text) => text,
+        Err(d) => return located(&String::from_utf8_lossy(&bytes), &[*d]),
+    };
     NETLIST.with(|netlist| {
         let mut values = vec![0.0; netlist.inputs.len()];
-        match trc_netlist::json_frame::read_frame(netlist, &text, &mut values) {
-            Err(d) => located(&text, &[*d]),
+        match trc_netlist::json_frame::read_frame(netlist, text, &mut values) {
+            Err(d) => located(text, &[*d]),
             Ok(()) => {
                 for (v, input) in values.iter().zip(&netlist.inputs) {
                     proptest::prop_assert!(v.is_finite(), "{} = {v} from {text}", input.key);

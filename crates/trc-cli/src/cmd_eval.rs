@@ -2,11 +2,12 @@
 //! blended commands out (one JSON line per frame, flushed per line), so that a
 //! foreign simulator or a robot can drive the circuit through a pipe.
 
-use std::io::{BufRead, Write};
+use std::io::{BufRead, Read, Write};
 use std::process::ExitCode;
 
 use serde_json::{Map, Value};
 use trc_netlist::ir::Netlist;
+use trc_netlist::json_frame::{self, MAX_LINE_BYTES};
 use trc_netlist::{EvalOptions, FastEvaluator};
 
 use crate::cli::EvalCmdArgs;
@@ -14,6 +15,10 @@ use crate::program::{ignore_broken_pipe, load};
 use crate::{CmdResult, Failure};
 
 const STDIN: &str = "<stdin>";
+
+/// How much of an over-long line an error shows: its start, enough to
+/// recognise it.
+const SHOWN_BYTES: usize = 80;
 
 pub fn run(args: &EvalCmdArgs) -> CmdResult {
     let options = args.eval.options()?;
@@ -33,30 +38,43 @@ pub fn eval_stream(
 ) -> Result<(), Failure> {
     let mut evaluator = FastEvaluator::new(netlist, options);
     let mut values = vec![0.0; netlist.inputs.len()];
-    let mut line = String::new();
+    let mut line = Vec::new();
     let mut input = input;
     let mut line_no = 0;
+    let located =
+        |text: String, line_no, d: Box<trc_diagnostics::Diagnostic>| Failure::Diagnostics {
+            name: STDIN.to_string(),
+            text,
+            first_line: line_no,
+            diagnostics: vec![*d],
+        };
     loop {
         line.clear();
-        let n = input
-            .read_line(&mut line)
+        // One byte past the limit tells a line at the limit from a longer
+        // one; reading through `take` keeps memory within the limit however
+        // long the line is.
+        let n = (&mut input)
+            .take(MAX_LINE_BYTES as u64 + 1)
+            .read_until(b'\n', &mut line)
             .map_err(|e| Failure::message(format!("error: cannot read frames from stdin: {e}")))?;
         if n == 0 {
             return Ok(());
         }
         line_no += 1;
-        let text = line.trim_end_matches(['\n', '\r']);
+        if line.last() != Some(&b'\n') && line.len() > MAX_LINE_BYTES {
+            let shown = String::from_utf8_lossy(&line[..SHOWN_BYTES]).into_owned();
+            let d = json_frame::line_too_long(&shown);
+            return Err(located(shown, line_no, d));
+        }
+        let bytes = line.strip_suffix(b"\n").unwrap_or(&line);
+        let bytes = bytes.strip_suffix(b"\r").unwrap_or(bytes);
+        let text = json_frame::line_text(bytes)
+            .map_err(|d| located(String::from_utf8_lossy(bytes).into_owned(), line_no, d))?;
         if text.trim().is_empty() {
             continue;
         }
-        trc_netlist::json_frame::read_frame(netlist, text, &mut values).map_err(|d| {
-            Failure::Diagnostics {
-                name: STDIN.to_string(),
-                text: text.to_string(),
-                first_line: line_no,
-                diagnostics: vec![*d],
-            }
-        })?;
+        json_frame::read_frame(netlist, text, &mut values)
+            .map_err(|d| located(text.to_string(), line_no, d))?;
         evaluator.eval(&values);
         let record = result_line(netlist, &evaluator);
         let written = output

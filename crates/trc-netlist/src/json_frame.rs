@@ -6,6 +6,53 @@ use trc_diagnostics::Diagnostic;
 
 use crate::ir::{InputKind, Netlist};
 
+/// The longest frame line accepted, in bytes, not counting its newline: a
+/// reader holds one line in memory, so without a bound a stream with no
+/// newline could exhaust it.
+pub const MAX_LINE_BYTES: usize = 16 * 1024 * 1024;
+
+/// The text of one frame line (its newline removed), or E0305 if it is not
+/// UTF-8. The error's span is the first invalid byte, as a position in
+/// `String::from_utf8_lossy(bytes)` (the text to show with it): the lossy
+/// text keeps the valid prefix byte for byte and puts U+FFFD where the
+/// invalid bytes were.
+pub fn line_text(bytes: &[u8]) -> Result<&str, Box<Diagnostic>> {
+    std::str::from_utf8(bytes).map_err(|e| {
+        let at = e.valid_up_to();
+        Box::new(
+            Diagnostic::error(match e.error_len() {
+                Some(_) => format!(
+                    "this frame is not valid UTF-8: invalid byte 0x{:02X}",
+                    bytes[at]
+                ),
+                None => {
+                    "this frame is not valid UTF-8: a character cut short at the end of the line"
+                        .to_string()
+                }
+            })
+            .with_code("E0305")
+            .with_primary(at..at + char::REPLACEMENT_CHARACTER.len_utf8(), "not UTF-8")
+            .with_help(
+                "frames are JSON, which is UTF-8 text; check the encoding of what writes them",
+            ),
+        )
+    })
+}
+
+/// E0306 for a line longer than [`MAX_LINE_BYTES`]. `shown` is the part of
+/// the line to show (its start); the span covers all of it.
+pub fn line_too_long(shown: &str) -> Box<Diagnostic> {
+    Box::new(
+        Diagnostic::error(format!(
+            "this frame line is longer than the limit of {} MiB",
+            MAX_LINE_BYTES >> 20
+        ))
+        .with_code("E0306")
+        .with_primary(0..shown.len(), "this line has no newline within the limit")
+        .with_help("write one frame per line; a frame is a small JSON object of percept values"),
+    )
+}
+
 /// Fills `values` (one per netlist input) from one frame line: a JSON
 /// object whose keys are percept keys. Truth values are numbers in [0, 1] or
 /// booleans; numbers must be finite; keys the netlist does not read are
