@@ -30,8 +30,8 @@ pub struct Writer<O: Write> {
     out: O,
     /// State fields grouped for JSON: (group, [(field, index)]).
     groups: Vec<(String, Vec<(String, usize)>)>,
-    /// The CSV encoder, for [`Format::Csv`] only.
-    csv: Option<Csv>,
+    /// The CSV encoder (used by [`Format::Csv`] only).
+    csv: Csv,
 }
 
 /// Builds CSV records with the `csv` crate, which quotes a field whenever it
@@ -88,7 +88,7 @@ impl<O: Write> Writer<O> {
             format,
             out,
             groups: Vec::new(),
-            csv: (format == Format::Csv).then(Csv::new),
+            csv: Csv::new(),
         }
     }
 
@@ -143,7 +143,7 @@ impl<O: Write> Sink for Writer<O> {
         let out = &mut self.out;
         match self.format {
             Format::Csv => {
-                let csv = self.csv.get_or_insert_with(Csv::new);
+                let csv = &mut self.csv;
                 csv.text("tick");
                 csv.text("time");
                 for f in fields {
@@ -224,7 +224,7 @@ impl<O: Write> Sink for Writer<O> {
                 out.write_all(b"}\n")
             }
             Format::Csv => {
-                let csv = self.csv.get_or_insert_with(Csv::new);
+                let csv = &mut self.csv;
                 csv.text(&tick.tick.to_string());
                 csv.number(tick.time)?;
                 for v in state {
