@@ -103,9 +103,9 @@ fn interp_needs_the_source_not_a_netlist() {
 }
 
 #[test]
-fn zero_ticks_and_bad_engine_are_errors() {
+fn zero_ticks_and_bad_engine_are_usage_errors() {
     let out = trc(&["bench", "programs/bar_grab.tr", "--ticks", "0"], "");
-    assert_eq!(out.code, 1, "{}", out.stderr);
+    assert_eq!(out.code, 2, "{}", out.stderr);
     let out = trc(&["bench", "programs/bar_grab.tr", "--engine", "jit"], "");
     assert_eq!(out.code, 2, "{}", out.stderr);
 }

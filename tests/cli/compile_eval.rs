@@ -157,7 +157,7 @@ fn crisp_cut_threshold_is_configurable() {
         serde_json::json!({"grab_bar.5": 1.0})
     );
     let out = trc(&["eval", "programs/bar_grab.tr", "--cut", "0"], &input);
-    assert_eq!(out.code, 1);
+    assert_eq!(out.code, 2);
     assert!(out.stderr.contains("--cut"), "{}", out.stderr);
 }
 

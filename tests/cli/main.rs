@@ -9,5 +9,6 @@ mod check;
 mod compile_eval;
 mod dot;
 mod netlists;
+mod output;
 mod run;
 mod util;

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use trc_netlist::{Blend, EvalOptions, Mode, TNorm};
 
-use crate::{CmdResult, Failure};
+use crate::CmdResult;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -137,20 +137,29 @@ pub struct EvalArgs {
     #[arg(long, value_enum, default_value_t = BlendArg::Sum)]
     pub blend: BlendArg,
     /// Crisp threshold in (0, 1]: a truth value >= X counts as true.
-    #[arg(long, value_name = "X", default_value_t = 1.0)]
+    #[arg(long, value_name = "X", default_value_t = 1.0, value_parser = parse_cut)]
     pub cut: f64,
 }
 
+/// Parses `--cut`: a number in (0, 1]. A value outside is bad usage, so clap
+/// reports it with the flag's name and exits 2, as for any other bad flag.
+pub fn parse_cut(text: &str) -> Result<f64, String> {
+    let cut: f64 = text
+        .parse()
+        .map_err(|_| format!("`{text}` is not a number"))?;
+    if cut > 0.0 && cut <= 1.0 {
+        Ok(cut)
+    } else {
+        Err(format!(
+            "{text} is outside (0, 1]; the cut is the truth value from which a crisp \
+             condition counts as true, and the default is 1.0"
+        ))
+    }
+}
+
 impl EvalArgs {
-    pub fn options(&self) -> Result<EvalOptions, Failure> {
-        if !(self.cut > 0.0 && self.cut <= 1.0) {
-            return Err(Failure::message(format!(
-                "error: --cut {} is outside (0, 1]\n  = help: the cut is the truth value from which \
-                 a crisp condition counts as true; the default is 1.0",
-                self.cut
-            )));
-        }
-        Ok(EvalOptions {
+    pub fn options(&self) -> EvalOptions {
+        EvalOptions {
             mode: match self.mode {
                 ModeArg::Crisp => Mode::Crisp,
                 ModeArg::Fuzzy => Mode::Fuzzy,
@@ -166,7 +175,7 @@ impl EvalArgs {
                 BlendArg::Max => Blend::Max,
             },
             cut: self.cut,
-        })
+        }
     }
 }
 
@@ -262,7 +271,7 @@ pub struct CheckArgs {
     #[arg(long)]
     pub deny_warnings: bool,
     /// The crisp threshold the logic checks assume, in (0, 1].
-    #[arg(long, value_name = "X", default_value_t = 1.0)]
+    #[arg(long, value_name = "X", default_value_t = 1.0, value_parser = parse_cut)]
     pub cut: f64,
     /// The entry sequence (default: the one marked `main`, else the only one).
     #[arg(long, value_name = "NAME")]

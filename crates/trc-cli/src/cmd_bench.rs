@@ -47,7 +47,8 @@ pub struct BenchArgs {
     #[command(flatten)]
     pub eval: EvalArgs,
     /// How many ticks to time.
-    #[arg(long, value_name = "N", default_value_t = DEFAULT_TICKS)]
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_TICKS,
+          value_parser = clap::value_parser!(u64).range(1..))]
     pub ticks: u64,
     /// Which engine evaluates the program.
     #[arg(long, value_enum, default_value_t = Engine::Netlist)]
@@ -61,12 +62,7 @@ pub struct BenchArgs {
 }
 
 pub fn run(args: &BenchArgs) -> CmdResult {
-    let options = args.eval.options()?;
-    if args.ticks == 0 {
-        return Err(Failure::message(
-            "error: --ticks must be at least 1\n  = help: the default is 100000",
-        ));
-    }
+    let options = args.eval.options();
     let text = read_text(&args.program)?;
     let name = args.program.display().to_string();
     let source = !is_netlist(&args.program, &text);

@@ -56,12 +56,6 @@ fn sort(found: &mut [Diagnostic]) {
 }
 
 pub fn run(args: &CheckArgs) -> CmdResult {
-    if !(args.cut > 0.0 && args.cut <= 1.0) {
-        return Err(Failure::message(format!(
-            "error: --cut {} is outside (0, 1]",
-            args.cut
-        )));
-    }
     let name = args.program.display().to_string();
     let text = read_text(&args.program)?;
     let (netlist, mut found, source) = if is_netlist(&args.program, &text) {

@@ -16,7 +16,7 @@ use crate::{CmdResult, Failure};
 const STDIN: &str = "<stdin>";
 
 pub fn run(args: &EvalCmdArgs) -> CmdResult {
-    let options = args.eval.options()?;
+    let options = args.eval.options();
     let netlist = load(&args.program, args.entry.as_deref())?;
     let stdin = std::io::stdin().lock();
     let stdout = std::io::stdout().lock();

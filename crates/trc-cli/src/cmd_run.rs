@@ -16,7 +16,7 @@ use crate::{CmdResult, Failure};
 const NO_GOAL: u8 = 3;
 
 pub fn run(args: &RunArgs) -> CmdResult {
-    let options = args.eval.options()?;
+    let options = args.eval.options();
     let netlist = load_and_warn(
         &args.program,
         args.entry.as_deref(),
