@@ -13,7 +13,9 @@ use trc_netlist::interp::{Interpreter, NaiveCircuit, Tree};
 use trc_netlist::{EvalOptions, FastEvaluator, Mode, Netlist, frames};
 
 use crate::cli::EvalArgs;
-use crate::program::{is_netlist, load_text, parse_source, read_text, resolve_and_lower};
+use crate::program::{
+    is_netlist, load_text, parse_source, read_text, resolve_and_lower, write_output,
+};
 use crate::{CmdResult, Failure};
 
 /// Frames in the ring the ticks cycle through.
@@ -122,7 +124,9 @@ pub fn run(args: &BenchArgs) -> CmdResult {
         }
         (_, None) => unreachable!("a netlist file was refused above for this engine"),
     };
-    println!("{}", report(args, &netlist, &options, nanos, plan));
+    let mut line = report(args, &netlist, &options, nanos, plan);
+    line.push('\n');
+    write_output(None, &line)?;
     Ok(ExitCode::SUCCESS)
 }
 

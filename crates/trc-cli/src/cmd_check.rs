@@ -1,12 +1,13 @@
 //! `trc check`: diagnostics and lints before a program runs (docs/checks.md).
 
+use std::io::Write;
 use std::process::ExitCode;
 
 use trc_diagnostics::{Diagnostic, Severity};
 use trc_netlist::Netlist;
 
 use crate::cli::CheckArgs;
-use crate::program::{is_netlist, parse_source, read_text, resolve_and_lower};
+use crate::program::{is_netlist, parse_source, read_text, resolve_and_lower, stderr_failed};
 use crate::report::{Source, emit};
 use crate::{CmdResult, Failure};
 
@@ -90,22 +91,24 @@ pub fn run(args: &CheckArgs) -> CmdResult {
         emit(
             &Source::at_line(path.display().to_string(), &world_text, 1),
             &world_found,
-        );
+        )
+        .map_err(stderr_failed)?;
     }
-    emit(&Source::at_line(name.as_str(), &text, 1), &found);
+    emit(&Source::at_line(name.as_str(), &text, 1), &found).map_err(stderr_failed)?;
     let all = || found.iter().chain(&world_found);
     let errors = all().filter(|d| d.severity == Severity::Error).count();
     let warnings = all().filter(|d| d.severity == Severity::Warning).count();
     let plural = |n: usize, what: &str| format!("{n} {what}{}", if n == 1 { "" } else { "s" });
-    if errors + warnings == 0 {
-        eprintln!("{name}: no problems found");
+    let summary = if errors + warnings == 0 {
+        format!("{name}: no problems found")
     } else {
-        eprintln!(
+        format!(
             "{name}: {}, {}",
             plural(errors, "error"),
             plural(warnings, "warning")
-        );
-    }
+        )
+    };
+    writeln!(std::io::stderr(), "{summary}").map_err(stderr_failed)?;
     Ok(if errors > 0 || (args.deny_warnings && warnings > 0) {
         ExitCode::from(1)
     } else {

@@ -9,7 +9,7 @@ use trc_runner::trace::{self, Format};
 use trc_runner::{End, Runner};
 
 use crate::cli::{RunArgs, TraceFormat};
-use crate::program::{ignore_broken_pipe, load_and_warn, read_text};
+use crate::program::{ignore_broken_pipe, load_and_warn, read_text, stderr_failed};
 use crate::{CmdResult, Failure};
 
 /// Exit code of a run that ended without reaching the goal.
@@ -60,7 +60,7 @@ pub fn run(args: &RunArgs) -> CmdResult {
         }
     };
     if format == Format::Csv {
-        let _ = writeln!(std::io::stderr(), "{}", trace::summary_line(&summary));
+        writeln!(std::io::stderr(), "{}", trace::summary_line(&summary)).map_err(stderr_failed)?;
     }
     Ok(match summary.end {
         End::Goal => ExitCode::SUCCESS,

@@ -16,6 +16,7 @@ mod cmd_stats;
 mod program;
 mod report;
 
+use std::io::Write;
 use std::process::ExitCode;
 
 use clap::Parser;
@@ -69,14 +70,19 @@ fn main() -> ExitCode {
     let result = match worker {
         Ok(handle) => handle.join(),
         Err(e) => {
-            eprintln!("error: cannot start the compiler thread: {e}");
+            // Writes to stderr are allowed to fail here and below: the exit
+            // code is 1 either way, and there is nowhere else to report to.
+            let _ = writeln!(
+                std::io::stderr(),
+                "error: cannot start the compiler thread: {e}"
+            );
             return ExitCode::from(1);
         }
     };
     match result {
         Ok(Ok(code)) => code,
         Ok(Err(Failure::Message(message))) => {
-            eprintln!("{}", message.trim_end());
+            let _ = writeln!(std::io::stderr(), "{}", message.trim_end());
             ExitCode::from(1)
         }
         Ok(Err(Failure::Diagnostics {
@@ -85,7 +91,7 @@ fn main() -> ExitCode {
             first_line,
             diagnostics,
         })) => {
-            report::emit(
+            let _ = report::emit(
                 &report::Source::at_line(name, &text, first_line),
                 &diagnostics,
             );

@@ -2,7 +2,8 @@
 //! writing outputs whole or not at all.
 
 use std::io::Write;
-use std::path::Path;
+use std::os::unix::fs::{MetadataExt, PermissionsExt};
+use std::path::{Path, PathBuf};
 
 use trc_diagnostics::{Diagnostic, offset_of};
 use trc_netlist::Netlist;
@@ -103,17 +104,24 @@ pub fn load_and_warn(
     let file = parse_source(&name, &text)?;
     let (program, netlist) = resolve_and_lower(&name, &text, &file, entry)?;
     let warnings = crate::cmd_check::compile_warnings(&program, &netlist, cut);
-    crate::report::emit(&crate::report::Source::at_line(name, &text, 1), &warnings);
+    crate::report::emit(&crate::report::Source::at_line(name, &text, 1), &warnings)
+        .map_err(stderr_failed)?;
     Ok(netlist)
 }
 
-/// Writes `content` to `path` whole or not at all (a temporary file renamed
-/// into place), or to stdout when `path` is `None`.
+/// Writes `content` to `path` (see [`write_output_with`]), or to stdout when
+/// `path` is `None`.
 pub fn write_output(path: Option<&Path>, content: &str) -> Result<(), Failure> {
     write_output_with(path, |out| out.write_all(content.as_bytes()))
 }
 
 /// [`write_output`] of what `write` writes, streamed rather than built first.
+///
+/// A regular file (or a new one) is written whole or not at all: a temporary
+/// file beside it, given the old file's mode and owner, is renamed over it. A
+/// symlink is followed, so the link stays and its target gets the output.
+/// Anything else (a FIFO, a device such as `/dev/null`) is written straight
+/// into: a rename would replace the FIFO or the device node itself.
 pub fn write_output_with(
     path: Option<&Path>,
     write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
@@ -124,33 +132,94 @@ pub fn write_output_with(
             .and_then(|()| out.flush())
             .or_else(ignore_broken_pipe);
     };
-    let fail = |e: std::io::Error| {
-        Failure::message(format!("error: cannot write `{}`: {e}", path.display()))
+    write_file(path, write)
+        .map_err(|e| Failure::message(format!("error: cannot write `{}`: {e}", path.display())))
+}
+
+fn write_file(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> std::io::Result<()> {
+    let target = follow_symlinks(path)?;
+    let existing = match std::fs::metadata(&target) {
+        Ok(meta) => Some(meta),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+        Err(e) => return Err(e),
     };
-    let dir = path
+    if let Some(meta) = existing.as_ref().filter(|m| !m.is_file()) {
+        if meta.is_dir() {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::IsADirectory,
+                "it is a directory",
+            ));
+        }
+        let mut file = std::fs::OpenOptions::new().write(true).open(&target)?;
+        return write(&mut file).and_then(|()| file.flush());
+    }
+    let dir = target
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    let file_name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{file_name}.trc-{}.tmp", std::process::id()));
-    let result = std::fs::File::create(&tmp)
-        .and_then(|mut file| write(&mut file).and_then(|()| file.flush()))
-        .and_then(|()| std::fs::rename(&tmp, path));
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(fail(e));
+    let prefix = format!(
+        ".{}.",
+        target.file_name().unwrap_or_default().to_string_lossy()
+    );
+    // A new file gets the mode any other tool would give it (0666 less the
+    // umask); tempfile's default, 0600, is for secrets.
+    let mut tmp = tempfile::Builder::new()
+        .prefix(&prefix)
+        .suffix(".trc.tmp")
+        .permissions(std::fs::Permissions::from_mode(0o666))
+        .tempfile_in(dir)?;
+    if let Some(meta) = &existing {
+        // The replacement keeps the old file's mode exactly (the umask would
+        // otherwise narrow it) and, where we may, its owner and group.
+        tmp.as_file().set_permissions(meta.permissions())?;
+        let _ = std::os::unix::fs::fchown(tmp.as_file(), Some(meta.uid()), Some(meta.gid()));
     }
+    let file = tmp.as_file_mut();
+    write(file)?;
+    file.flush()?;
+    file.sync_all()?;
+    // On error the temporary file is dropped, which deletes it.
+    tmp.persist(&target).map_err(|e| e.error)?;
     Ok(())
 }
 
-/// A closed pipe (`trc ... | head`) ends output quietly, as other Unix tools do.
+/// The path a chain of symlinks ends at (which need not exist yet).
+fn follow_symlinks(path: &Path) -> std::io::Result<PathBuf> {
+    // As many links as Linux follows before it gives up with ELOOP.
+    const MAX_LINKS: usize = 40;
+    let mut current = path.to_path_buf();
+    for _ in 0..MAX_LINKS {
+        match std::fs::symlink_metadata(&current) {
+            Ok(meta) if meta.file_type().is_symlink() => {
+                let link = std::fs::read_link(&current)?;
+                current = match current.parent() {
+                    Some(dir) if link.is_relative() => dir.join(link),
+                    _ => link,
+                };
+            }
+            Ok(_) => return Ok(current),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(current),
+            Err(e) => return Err(e),
+        }
+    }
+    Err(std::io::Error::other("too many levels of symbolic links"))
+}
+
+/// A closed pipe (`trc ... | head`) ends output quietly, as other Unix tools
+/// do; any other error writing stdout is exit 1.
 pub fn ignore_broken_pipe(e: std::io::Error) -> Result<(), Failure> {
     if e.kind() == std::io::ErrorKind::BrokenPipe {
         Ok(())
     } else {
         Err(Failure::message(format!("error: cannot write output: {e}")))
     }
+}
+
+/// The failure for an error writing to stderr. `main` still tries to print
+/// it, which fails the same way; what remains is exit 1.
+pub fn stderr_failed(e: std::io::Error) -> Failure {
+    Failure::message(format!("error: cannot write to stderr: {e}"))
 }
