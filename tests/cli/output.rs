@@ -236,7 +236,8 @@ fn output_into_a_fifo_reaches_its_reader() {
 }
 
 /// `mknod DIR/NAME c MAJOR MINOR`, or `None` where that is not allowed (not
-/// root); under CI, which runs as root, that is a failure rather than a skip.
+/// root); under CI (`CI` set), which runs as root, that is a failure rather
+/// than a skip.
 fn scratch_device(dir: &Path, name: &str, major: u32, minor: u32) -> Option<PathBuf> {
     let path = dir.join(name);
     let made = Command::new("mknod")
@@ -248,7 +249,7 @@ fn scratch_device(dir: &Path, name: &str, major: u32, minor: u32) -> Option<Path
         return Some(path);
     }
     assert!(
-        std::env::var("CI").as_deref() != Ok("true"),
+        std::env::var_os("CI").is_none(),
         "cannot mknod {} under CI",
         path.display()
     );

@@ -90,7 +90,8 @@ pub enum NetlistFormat {
 pub struct CompileArgs {
     /// The `.tr` program (or a netlist, to convert between formats).
     pub program: PathBuf,
-    /// Write the netlist here instead of stdout (written whole or not at all).
+    /// Write the netlist here instead of stdout (a file is written whole or not at all;
+    /// a symlink is followed; a FIFO or device is written into).
     #[arg(short, long, value_name = "OUT")]
     pub output: Option<PathBuf>,
     /// The netlist's format.
@@ -205,7 +206,8 @@ pub struct DotArgs {
     /// Which circuit to draw.
     #[arg(long, value_enum, default_value_t = FormArg::Eisa)]
     pub form: FormArg,
-    /// Write the DOT text here instead of stdout (written whole or not at all).
+    /// Write the DOT text here instead of stdout (a file is written whole or not at all;
+    /// a symlink is followed; a FIFO or device is written into).
     #[arg(short, long, value_name = "OUT")]
     pub output: Option<PathBuf>,
     /// The entry sequence (default: the one marked `main`, else the only one).
