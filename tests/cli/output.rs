@@ -100,6 +100,34 @@ fn stdout_commands() -> Vec<Vec<&'static str>> {
     ]
 }
 
+/// `--help` and `--version` are output like any other: a closed pipe is
+/// quiet, a full stdout is exit 1 with a message.
+#[test]
+fn help_and_version_on_closed_or_full_stdout() {
+    for flag in ["--help", "--version"] {
+        let (code, _, stderr) = trc_with(&[flag], closed_pipe(), Stdio::piped());
+        assert_eq!((code, stderr.as_str()), (0, ""), "trc {flag} | true");
+        let (code, _, stderr) = trc_with(&[flag], dev_full(), Stdio::piped());
+        assert_eq!(code, 1, "trc {flag} > /dev/full: {stderr}");
+        assert!(stderr.contains("No space left"), "{stderr}");
+    }
+    let (code, _, _) = trc_with(&["--bogus"], Stdio::null(), dev_full());
+    assert_eq!(code, 2, "bad usage stays exit 2 with a full stderr");
+}
+
+/// `-o /dev/stdout` writes to whatever stdout is, a pipe here (whose
+/// `/proc/self/fd/1` link names no real path).
+#[test]
+fn output_to_dev_stdout_on_a_pipe() {
+    let (code, stdout, stderr) = trc_with(
+        &["compile", "programs/bar_grab.tr", "-o", "/dev/stdout"],
+        Stdio::piped(),
+        Stdio::piped(),
+    );
+    assert_eq!(code, 0, "{stderr}");
+    assert_eq!(stdout, netlist_text());
+}
+
 /// `trc ... | head` with the reader gone: exit 0 (or the run's own exit
 /// code), nothing on stderr, no panic.
 #[test]

@@ -61,8 +61,26 @@ pub type CmdResult = Result<ExitCode, Failure>;
 /// default stack, the only bound.
 const STACK_SIZE: usize = 256 * 1024 * 1024;
 
+/// Prints clap's help, version or usage error, with its exit code (0 or 2).
+/// Unlike `clap::Error::exit`, a failed write of help or version to stdout is
+/// exit 1, as for every other command's output; a closed pipe is still 0.
+fn usage(e: &clap::Error) -> ExitCode {
+    let code = u8::try_from(e.exit_code()).unwrap_or(2);
+    let printed = e.print().and_then(|()| std::io::stdout().flush());
+    match printed {
+        Err(err) if !e.use_stderr() && err.kind() != std::io::ErrorKind::BrokenPipe => {
+            let _ = writeln!(std::io::stderr(), "error: cannot write output: {err}");
+            ExitCode::from(1)
+        }
+        _ => ExitCode::from(code),
+    }
+}
+
 fn main() -> ExitCode {
-    let args = cli::Cli::parse();
+    let args = match cli::Cli::try_parse() {
+        Ok(args) => args,
+        Err(e) => return usage(&e),
+    };
     let worker = std::thread::Builder::new()
         .name("trc".into())
         .stack_size(STACK_SIZE)

@@ -140,8 +140,9 @@ fn write_file(
     path: &Path,
     write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
-    let target = follow_symlinks(path)?;
-    let existing = match std::fs::metadata(&target) {
+    // What the path finally names, as the kernel resolves it: that also
+    // covers links no path can spell, such as `/dev/stdout` on a pipe.
+    let existing = match std::fs::metadata(path) {
         Ok(meta) => Some(meta),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
         Err(e) => return Err(e),
@@ -153,9 +154,12 @@ fn write_file(
                 "it is a directory",
             ));
         }
-        let mut file = std::fs::OpenOptions::new().write(true).open(&target)?;
+        let mut file = std::fs::OpenOptions::new().write(true).open(path)?;
         return write(&mut file).and_then(|()| file.flush());
     }
+    // A regular file or a new one: the temporary file must lie beside the
+    // symlinks' final target, so that the rename replaces the target.
+    let target = follow_symlinks(path)?;
     let dir = target
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
