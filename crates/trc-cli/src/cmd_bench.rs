@@ -13,7 +13,9 @@ use trc_netlist::interp::{Interpreter, NaiveCircuit, Tree};
 use trc_netlist::{EvalOptions, FastEvaluator, Mode, Netlist, frames};
 
 use crate::cli::EvalArgs;
-use crate::program::{is_netlist, load_text, parse_source, read_text, resolve_and_lower};
+use crate::program::{
+    is_netlist, load_text, parse_source, read_text, resolve_and_lower, write_output,
+};
 use crate::{CmdResult, Failure};
 
 /// Frames in the ring the ticks cycle through.
@@ -47,7 +49,8 @@ pub struct BenchArgs {
     #[command(flatten)]
     pub eval: EvalArgs,
     /// How many ticks to time.
-    #[arg(long, value_name = "N", default_value_t = DEFAULT_TICKS)]
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_TICKS,
+          value_parser = clap::value_parser!(u64).range(1..))]
     pub ticks: u64,
     /// Which engine evaluates the program.
     #[arg(long, value_enum, default_value_t = Engine::Netlist)]
@@ -61,12 +64,7 @@ pub struct BenchArgs {
 }
 
 pub fn run(args: &BenchArgs) -> CmdResult {
-    let options = args.eval.options()?;
-    if args.ticks == 0 {
-        return Err(Failure::message(
-            "error: --ticks must be at least 1\n  = help: the default is 100000",
-        ));
-    }
+    let options = args.eval.options();
     let text = read_text(&args.program)?;
     let name = args.program.display().to_string();
     let source = !is_netlist(&args.program, &text);
@@ -126,7 +124,9 @@ pub fn run(args: &BenchArgs) -> CmdResult {
         }
         (_, None) => unreachable!("a netlist file was refused above for this engine"),
     };
-    println!("{}", report(args, &netlist, &options, nanos, plan));
+    let mut line = report(args, &netlist, &options, nanos, plan);
+    line.push('\n');
+    write_output(None, &line)?;
     Ok(ExitCode::SUCCESS)
 }
 

@@ -21,7 +21,7 @@ const STDIN: &str = "<stdin>";
 const SHOWN_BYTES: usize = 80;
 
 pub fn run(args: &EvalCmdArgs) -> CmdResult {
-    let options = args.eval.options()?;
+    let options = args.eval.options();
     let netlist = load(&args.program, args.entry.as_deref())?;
     let stdin = std::io::stdin().lock();
     let stdout = std::io::stdout().lock();
