@@ -72,8 +72,14 @@ fn warnings_exit_0_unless_denied() {
 #[test]
 fn compile_and_run_print_warnings_unless_quiet() {
     // Never `-o /dev/null`: the suite runs as root in CI.
-    let netlist = temp_dir("warnings").join("dead_rules.ron").display().to_string();
-    let out = trc(&["compile", "tests/check/dead_rules.tr", "-o", &netlist], "");
+    let netlist = temp_dir("warnings")
+        .join("dead_rules.ron")
+        .display()
+        .to_string();
+    let out = trc(
+        &["compile", "tests/check/dead_rules.tr", "-o", &netlist],
+        "",
+    );
     assert_eq!(out.code, 0);
     assert!(out.stderr.contains("warning[T0002]"), "{}", out.stderr);
     let out = trc(

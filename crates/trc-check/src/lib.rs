@@ -90,7 +90,7 @@ fn instance_note(netlist: &Netlist, index: usize) -> Option<String> {
             "in the instance of `{}({})` called by rule `{}`",
             inst.seq,
             args.join(", "),
-            netlist.blocks[c as usize].id
+            netlist.block_id(&netlist.blocks[c as usize])
         )
     })
 }
@@ -152,7 +152,7 @@ fn dead_rule(
     if !explain {
         return Diagnostic::warning(format!(
             "rule `{}` never fires in crisp mode: the rules above it cover its condition",
-            b.id
+            netlist.block_id(b)
         ))
         .with_code("T0002")
         .with_primary(span_of(b), "dead rule")
@@ -200,21 +200,24 @@ fn dead_rule(
     let mut d = if shadowing.is_empty() {
         Diagnostic::warning(format!(
             "rule `{}` never fires in crisp mode: its condition is never true",
-            b.id
+            netlist.block_id(b)
         ))
         .with_primary(span_of(b), "dead rule")
         .with_help("remove the rule, or fix its condition")
     } else {
-        let ids: Vec<String> = shadowing.iter().map(|s| format!("`{}`", s.id)).collect();
+        let ids: Vec<String> = shadowing
+            .iter()
+            .map(|s| format!("`{}`", netlist.block_id(s)))
+            .collect();
         let mut d = Diagnostic::warning(format!(
             "rule `{}` never fires in crisp mode: whenever its condition holds, {} {} first",
-            b.id,
+            netlist.block_id(b),
             ids.join(" or "),
             if ids.len() == 1 { "fires" } else { "fire" }
         ))
         .with_primary(span_of(b), "dead rule");
         for s in &shadowing {
-            d = d.with_secondary(span_of(s), format!("shadowed by `{}`", s.id));
+            d = d.with_secondary(span_of(s), format!("shadowed by `{}`", netlist.block_id(s)));
         }
         d.with_help("move the rule above the rules that shadow it, or narrow their conditions")
     }

@@ -117,8 +117,13 @@ fn conditions(out: &mut String, netlist: &Netlist) {
     }
 }
 
-fn cluster_label(inst: &Instance) -> String {
-    let mut label = format!("{}{}", inst.prefix, inst.seq);
+fn cluster_label(netlist: &Netlist, inst: &Instance) -> String {
+    // The caller's full id and `/`, as the rules' ids are prefixed.
+    let mut label = String::new();
+    if let Some(c) = inst.caller {
+        let _ = write!(label, "{}/", netlist.block_id(&netlist.blocks[c as usize]));
+    }
+    label.push_str(&inst.seq);
     if !inst.args.is_empty() {
         let args: Vec<String> = inst.args.iter().map(ToString::to_string).collect();
         let _ = write!(label, "({})", args.join(", "));
@@ -126,21 +131,21 @@ fn cluster_label(inst: &Instance) -> String {
     label
 }
 
-fn open_cluster(out: &mut String, k: usize, inst: &Instance) {
+fn open_cluster(out: &mut String, netlist: &Netlist, k: usize, inst: &Instance) {
     let _ = writeln!(
         out,
         "  subgraph cluster_i{k} {{\n    label={};\n    style=rounded;\n    color=gray50;",
-        quote(&cluster_label(inst))
+        quote(&cluster_label(netlist, inst))
     );
 }
 
 fn eisa_instance(out: &mut String, netlist: &Netlist, k: usize, inst: &Instance) {
     let _ = writeln!(out, "  // Instance {k}");
-    open_cluster(out, k, inst);
+    open_cluster(out, netlist, k, inst);
     for &b in &inst.blocks {
         let block = &netlist.blocks[b as usize];
         let text = [
-            block.id.as_str(),
+            netlist.block_id(block).to_string().as_str(),
             block.condition.as_str(),
             &format!("-> {}", block.action),
         ]
@@ -172,7 +177,7 @@ fn eisa_instance(out: &mut String, netlist: &Netlist, k: usize, inst: &Instance)
 
 fn naive_instance(out: &mut String, netlist: &Netlist, k: usize, inst: &Instance) {
     let _ = writeln!(out, "  // Instance {k}");
-    open_cluster(out, k, inst);
+    open_cluster(out, netlist, k, inst);
     let last = inst.blocks.len().saturating_sub(1);
     for (i, &b) in inst.blocks.iter().enumerate() {
         let block = &netlist.blocks[b as usize];
@@ -180,13 +185,13 @@ fn naive_instance(out: &mut String, netlist: &Netlist, k: usize, inst: &Instance
             let _ = writeln!(
                 out,
                 "    not{b} [label={}, shape=box, fontsize=8, height=0.25];",
-                quote(&format!("NOT\n{}", block.id))
+                quote(&format!("NOT\n{}", netlist.block_id(block)))
             );
         }
         let label = format!(
             "AND ({} inputs)\n{}\n{}\n-> {}",
             i + 2,
-            block.id,
+            netlist.block_id(block),
             block.condition,
             block.action
         );

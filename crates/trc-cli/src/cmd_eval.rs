@@ -72,7 +72,7 @@ pub fn eval_stream(
 fn result_line(netlist: &Netlist, evaluator: &FastEvaluator<'_>) -> String {
     let mut active = Map::new();
     for (block, a) in evaluator.active() {
-        active.insert(block.id.clone(), json_number(a));
+        active.insert(netlist.block_id(block).to_string(), json_number(a));
     }
     let mut commands = Map::new();
     for (channel, &v) in netlist.channels.iter().zip(evaluator.commands()) {

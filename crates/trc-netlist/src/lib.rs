@@ -15,6 +15,7 @@ pub mod frames;
 pub mod interp;
 pub mod ir;
 pub mod json_frame;
+mod locate;
 pub mod lower;
 pub mod naive;
 pub mod resolve;

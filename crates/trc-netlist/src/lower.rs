@@ -95,7 +95,9 @@ struct Frame<'a> {
     /// builder is borrowed mutably.
     env: Rc<Env<'a>>,
     instance: u32,
-    /// The caller's id and `/` (empty for the entry), plus the sequence's segment.
+    /// The sequence's name, with `#K` for the K-th call by one rule: the
+    /// stem of its blocks' local ids. (Only the local part: a stack of full
+    /// ids down a deep chain would hold quadratically many bytes.)
     id_stem: String,
     next_rule: usize,
     enable: NodeId,
@@ -350,7 +352,7 @@ impl<'a> Builder<'a> {
                 action,
             }) => d.with_note(format!(
                 "in sequence `{seq}` called by rule `{}` ({})",
-                self.blocks[caller as usize].id,
+                self.block_id(caller),
                 collapse_ws(&self.text[action.span.clone()])
             )),
             Some(Context::Pred { pred, call }) => d.with_note(format!(
@@ -359,6 +361,14 @@ impl<'a> Builder<'a> {
             )),
             None => d,
         })
+    }
+
+    /// The full id of a block lowered so far (see [`Netlist::block_id`]).
+    fn block_id(&self, block: BlockId) -> String {
+        let mut id = String::new();
+        let block = &self.blocks[block as usize];
+        let _ = write_block_path(&self.instances, &self.blocks, block, &mut id);
+        id
     }
 
     /// A numeric argument: a literal, or a parameter bound to a number.
@@ -383,7 +393,7 @@ impl<'a> Builder<'a> {
 
     fn expand(&mut self) -> Res<()> {
         let entry = self.program.entry;
-        let mut stack = vec![self.new_frame(entry, Env::default(), None, String::new())];
+        let mut stack = vec![self.new_frame(entry, Env::default(), None, entry.name.name.clone())];
         while let Some(frame) = stack.last_mut() {
             let Some(rule) = frame.seq.rules.get(frame.next_rule) else {
                 stack.pop();
@@ -424,7 +434,6 @@ impl<'a> Builder<'a> {
             // Sub-sequence instances are expanded before the next rule, so
             // blocks come in depth-first rule order; pushed in reverse so the
             // first call is expanded first.
-            let id = &self.blocks[block as usize].id;
             let mut frames = Vec::with_capacity(calls.len());
             let mut seen: HashMap<&str, usize> = HashMap::new();
             for (seq, args, action) in calls {
@@ -444,8 +453,7 @@ impl<'a> Builder<'a> {
                         action,
                     }),
                 };
-                let stem = format!("{id}/{segment}");
-                frames.push((seq, child_env, block, stem));
+                frames.push((seq, child_env, block, segment));
             }
             for (seq, env, block, stem) in frames.into_iter().rev() {
                 let f = self.new_frame(seq, env, Some((block, activate)), stem);
@@ -466,20 +474,7 @@ impl<'a> Builder<'a> {
     ) -> Frame<'a> {
         let instance = self.instances.len() as u32;
         let enable = caller.map_or(self.one, |(_, a)| a);
-        let id_stem = if stem.is_empty() {
-            seq.name.name.clone()
-        } else {
-            stem
-        };
-        let prefix = match caller {
-            None => String::new(),
-            Some(_) => {
-                let cut = id_stem.rfind('/').map_or(0, |i| i + 1);
-                id_stem[..cut].to_string()
-            }
-        };
         self.instances.push(Instance {
-            prefix,
             seq: seq.name.name.clone(),
             args: env.values.iter().map(|b| b.value.clone()).collect(),
             caller: caller.map(|(b, _)| b),
@@ -490,7 +485,7 @@ impl<'a> Builder<'a> {
             seq,
             env: Rc::new(env),
             instance,
-            id_stem,
+            id_stem: stem,
             next_rule: 0,
             enable,
         }
@@ -628,6 +623,22 @@ impl<'a> Builder<'a> {
                     MfKind::Tri => Membership::Tri(a, b, c),
                     MfKind::Trap => Membership::Trap(a, b, c, d),
                 };
+                if let Some((lo, hi)) = mf.too_far_apart() {
+                    return Err(self.with_context(
+                        Diagnostic::error(format!(
+                            "the breakpoints {lo:e} and {hi:e} of `{}` are too far apart: their \
+                             difference overflows a 64-bit float",
+                            kind.name()
+                        ))
+                        .with_code("E0123")
+                        .with_primary(cond.span.clone(), "the degree would be ∞/∞, not a number")
+                        .with_help(
+                            "neighbouring breakpoints must differ by at most about 1.8e308; \
+                             scale the percept down",
+                        ),
+                        env,
+                    ));
+                }
                 match self.value(value, env)? {
                     Operand::Number(x) => self.mk(Node::Const(mf.eval(x))),
                     Operand::Input(i) => self.mk(Node::Member(i, mf)),

@@ -40,7 +40,12 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
         prop_assert_eq!(expected.len(), netlist.blocks.len(), "rule count\n{}", text);
         for (i, (id, want)) in expected.iter().enumerate() {
             let block = &netlist.blocks[i];
-            prop_assert_eq!(&block.id, id, "rule order\n{}", text);
+            prop_assert_eq!(
+                &netlist.block_id(block).to_string(),
+                id,
+                "rule order\n{}",
+                text
+            );
             let got = evaluator.activation(i as u32);
             prop_assert!(
                 (got - want).abs() <= 1e-9,
@@ -118,10 +123,16 @@ fn the_papers_fuzzy_example() {
         };
         let mut e = Evaluator::new(&netlist, options);
         e.eval(&values);
-        let active: Vec<(&str, f64)> = e.active().map(|(b, a)| (b.id.as_str(), a)).collect();
+        let active: Vec<(String, f64)> = e
+            .active()
+            .map(|(b, a)| (netlist.block_id(b).to_string(), a))
+            .collect();
         assert_eq!(
             active,
-            vec![("grab_bar.5", 0.25), ("grab_bar.6", 0.75)],
+            vec![
+                ("grab_bar.5".to_string(), 0.25),
+                ("grab_bar.6".to_string(), 0.75)
+            ],
             "{tnorm:?}"
         );
     }

@@ -125,7 +125,7 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
                         close(a, want)
                     },
                     "{}: {engine} {a} vs reference {want} {}",
-                    block.id,
+                    netlist.block_id(block),
                     ctx()
                 );
             }
@@ -184,10 +184,13 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
                 "goal {}",
                 ctx()
             );
-            let got: Vec<(&str, f64)> = fast.active().map(|(b, a)| (b.id.as_str(), a)).collect();
-            let want: Vec<(&str, f64)> = reference
+            let got: Vec<(String, f64)> = fast
                 .active()
-                .map(|(b, a)| (b.id.as_str(), a))
+                .map(|(b, a)| (netlist.block_id(b).to_string(), a))
+                .collect();
+            let want: Vec<(String, f64)> = reference
+                .active()
+                .map(|(b, a)| (netlist.block_id(b).to_string(), a))
                 .collect();
             prop_assert_eq!(got.len(), want.len(), "active {}", ctx());
             for (x, y) in got.iter().zip(&want) {
@@ -198,8 +201,14 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
                 );
             }
         }
-        let got: Vec<&str> = interp.active().map(|(b, _)| b.id.as_str()).collect();
-        let want: Vec<&str> = reference.active().map(|(b, _)| b.id.as_str()).collect();
+        let got: Vec<String> = interp
+            .active()
+            .map(|(b, _)| netlist.block_id(b).to_string())
+            .collect();
+        let want: Vec<String> = reference
+            .active()
+            .map(|(b, _)| netlist.block_id(b).to_string())
+            .collect();
         prop_assert_eq!(got, want, "interp active {}", ctx());
     }
     Ok(())
@@ -304,8 +313,14 @@ fn matches_reference(
         let bits = |c: &[f64]| c.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(fast.commands()), bits(reference.commands()), "{ctx}");
         assert_eq!(fast.goal().to_bits(), reference.goal().to_bits(), "{ctx}");
-        let got: Vec<&str> = fast.active().map(|(b, _)| b.id.as_str()).collect();
-        let want: Vec<&str> = reference.active().map(|(b, _)| b.id.as_str()).collect();
+        let got: Vec<String> = fast
+            .active()
+            .map(|(b, _)| netlist.block_id(b).to_string())
+            .collect();
+        let want: Vec<String> = reference
+            .active()
+            .map(|(b, _)| netlist.block_id(b).to_string())
+            .collect();
         assert_eq!(got, want, "{ctx}");
         reached +=
             (deep..netlist.blocks.len() as u32).any(|b| reference.activation(b) > 0.0) as usize;

@@ -110,6 +110,7 @@ impl<O: Write> Sink for Writer<O> {
         let channels = runner.world().channels();
         let state = runner.state();
         let labels = runner.labels();
+        let netlist = runner.evaluator().netlist();
         let out = &mut self.out;
         match self.format {
             Format::None => Ok(()),
@@ -139,7 +140,7 @@ impl<O: Write> Sink for Writer<O> {
                     if k > 0 {
                         out.write_all(b",")?;
                     }
-                    string(out, &block.id)?;
+                    string(out, &netlist.block_id(block).to_string())?;
                     out.write_all(b":")?;
                     num(out, a)?;
                 }
@@ -175,7 +176,7 @@ impl<O: Write> Sink for Writer<O> {
                     if k > 0 {
                         out.write_all(b";")?;
                     }
-                    write!(out, "{}=", block.id)?;
+                    write!(out, "{}=", netlist.block_id(block))?;
                     num(out, a)?;
                 }
                 for &c in runner.shown_channels() {
@@ -201,9 +202,9 @@ impl<O: Write> Sink for Writer<O> {
                 for (block, a) in runner.evaluator().active() {
                     any = true;
                     if a == 1.0 {
-                        write!(out, " {}", block.id)?;
+                        write!(out, " {}", netlist.block_id(block))?;
                     } else {
-                        write!(out, " {}={:.3}", block.id, a)?;
+                        write!(out, " {}={:.3}", netlist.block_id(block), a)?;
                     }
                 }
                 if !any {

@@ -80,7 +80,10 @@ fn run_checked(netlist: &Netlist, world: World, mode: Mode, limit: u64) -> Outco
         let active: Vec<_> = runner
             .evaluator()
             .active()
-            .filter(|(b, _)| b.id.starts_with("grab_bar.") && !b.id.contains('/'))
+            .filter(|(b, _)| {
+                let id = netlist.block_id(b).to_string();
+                id.starts_with("grab_bar.") && !id.contains('/')
+            })
             .collect();
         if mode == Mode::Crisp {
             assert_eq!(active.len(), 1, "tick {}: {:?}", tick.tick, active.len());
@@ -156,7 +159,7 @@ fn figure_3a_rules_fire_bottom_up() {
         let tick = runner.step();
         let active: Vec<_> = runner.evaluator().active().collect();
         assert_eq!(active.len(), 1);
-        let id = active[0].0.id.clone();
+        let id = netlist.block_id(active[0].0).to_string();
         if seq.last() != Some(&id) {
             seq.push(id);
         }
@@ -177,7 +180,8 @@ fn crisp_sequence(netlist: &Netlist, world: World) -> Vec<u32> {
         let tick = runner.step();
         let active: Vec<_> = runner.evaluator().active().collect();
         assert_eq!(active.len(), 1);
-        let n: u32 = active[0].0.id.rsplit('.').next().unwrap().parse().unwrap();
+        let id = netlist.block_id(active[0].0).to_string();
+        let n: u32 = id.rsplit('.').next().unwrap().parse().unwrap();
         if seq.last() != Some(&n) {
             seq.push(n);
         }
