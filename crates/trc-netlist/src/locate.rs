@@ -12,7 +12,12 @@ use crate::ir::Step;
 /// The 1-based line and column (in characters) of the element at `path`, or
 /// `None` if the text does not have that shape.
 pub fn line_col(text: &str, path: &[Step]) -> Option<(usize, usize)> {
-    let at = offset(text, path)?;
+    let mut at = offset(text, path)?;
+    // Elements start at ASCII bytes in any text that parsed; in any other
+    // text, step back to a character boundary rather than slice inside one.
+    while !text.is_char_boundary(at) {
+        at -= 1;
+    }
     let before = &text[..at];
     let line = before.matches('\n').count() + 1;
     let line_start = before.rfind('\n').map_or(0, |i| i + 1);
@@ -196,5 +201,15 @@ mod tests {
         let json = "{\n \"nodes\": [\n  {\"Const\": 0.0},\n  {\"Percept\": 1}\n ]\n}";
         assert_eq!(line_col(json, &[Field("nodes"), Index(1)]), Some((4, 3)));
         assert_eq!(line_col(json, &[Field("nodes"), Index(0)]), Some((3, 3)));
+    }
+
+    proptest::proptest! {
+        /// Locating runs after a successful parse, but must not panic on
+        /// any text: it is only a better place to point at.
+        #[test]
+        fn never_panics(text in "[(\\[{}\\]),:\"/*a-z0-9 \n\\\\é]{0,60}", i in 0usize..4) {
+            let _ = line_col(&text, &[Field("a"), Index(i), Field("b")]);
+            let _ = line_col(&text, &[Index(i), Index(0)]);
+        }
     }
 }
