@@ -175,6 +175,7 @@ impl<O: Write> Sink for Writer<O> {
         let channels = runner.world().channels();
         let state = runner.state();
         let labels = runner.labels();
+        let netlist = runner.evaluator().netlist();
         let out = &mut self.out;
         match self.format {
             Format::None => Ok(()),
@@ -204,7 +205,7 @@ impl<O: Write> Sink for Writer<O> {
                     if k > 0 {
                         out.write_all(b",")?;
                     }
-                    string(out, &block.id)?;
+                    string(out, &netlist.block_id(block).to_string())?;
                     out.write_all(b":")?;
                     num(out, a)?;
                 }
@@ -241,7 +242,7 @@ impl<O: Write> Sink for Writer<O> {
                     if k > 0 {
                         csv.field.push(b';');
                     }
-                    write!(csv.field, "{}=", block.id)?;
+                    write!(csv.field, "{}=", netlist.block_id(block))?;
                     num(&mut csv.field, a)?;
                 }
                 csv.record.push_field(&csv.field);
@@ -267,9 +268,9 @@ impl<O: Write> Sink for Writer<O> {
                 for (block, a) in runner.evaluator().active() {
                     any = true;
                     if a == 1.0 {
-                        write!(out, " {}", block.id)?;
+                        write!(out, " {}", netlist.block_id(block))?;
                     } else {
-                        write!(out, " {}={:.3}", block.id, a)?;
+                        write!(out, " {}={:.3}", netlist.block_id(block), a)?;
                     }
                 }
                 if !any {
