@@ -72,8 +72,14 @@ fn warnings_exit_0_unless_denied() {
 #[test]
 fn compile_and_run_print_warnings_unless_quiet() {
     // Never `-o /dev/null`: the suite runs as root in CI.
-    let netlist = temp_dir("warnings").join("dead_rules.ron").display().to_string();
-    let out = trc(&["compile", "tests/check/dead_rules.tr", "-o", &netlist], "");
+    let netlist = temp_dir("warnings")
+        .join("dead_rules.ron")
+        .display()
+        .to_string();
+    let out = trc(
+        &["compile", "tests/check/dead_rules.tr", "-o", &netlist],
+        "",
+    );
     assert_eq!(out.code, 0);
     assert!(out.stderr.contains("warning[T0002]"), "{}", out.stderr);
     let out = trc(
@@ -135,4 +141,144 @@ fn numeric_atoms_are_reasoned_over_as_intervals() {
         "{}",
         out.stderr
     );
+}
+
+/// Runs `trc check`, `trc compile` and `trc run` on `program` (written to a
+/// temp file) and returns their outputs; none may panic.
+fn check_compile_run(name: &str, program: &str) -> [crate::util::Output; 3] {
+    let dir = temp_dir(name);
+    let file = dir.join(format!("{name}.tr")).display().to_string();
+    let netlist = dir.join(format!("{name}.ron")).display().to_string();
+    std::fs::write(&file, program).unwrap();
+    let outs = [
+        trc(&["check", &file], ""),
+        trc(&["compile", &file, "-o", &netlist], ""),
+        trc(&["run", &file, "--ticks", "3", "--format", "none"], ""),
+    ];
+    for out in &outs {
+        assert!(
+            out.code != 101 && !out.stderr.contains("panicked"),
+            "{program}\n{}",
+            out.stderr
+        );
+    }
+    outs
+}
+
+/// A percept read both as a truth value and as a number is one truth input
+/// (docs/language.md); the checker once panicked on it, in all three commands
+/// and on the netlist too.
+#[test]
+fn a_percept_read_both_ways_is_checked() {
+    let [check, compile, run] =
+        check_compile_run("both_ways", "main seq s { x & x < 0.5 -> a; true -> b; }\n");
+    // In crisp mode `x` needs x ≥ 1, which `x < 0.5` excludes.
+    for out in [&check, &compile, &run] {
+        assert!(
+            out.stderr.contains("rule `s.1` never fires"),
+            "{}",
+            out.stderr
+        );
+    }
+    assert_eq!(check.code, 0, "{}", check.stderr);
+    assert_eq!(compile.code, 0, "{}", compile.stderr);
+    // The default world has no percept `x`: a located error, not a panic.
+    assert_eq!(run.code, 1, "{}", run.stderr);
+
+    // The netlist's `Cmp` reads the truth input.
+    let netlist = temp_dir("both_ways").join("both_ways.ron");
+    let file = netlist.with_extension("tr");
+    std::fs::write(&file, "main seq s { x & x < 0.5 -> a; true -> b; }\n").unwrap();
+    let netlist = netlist.display().to_string();
+    let out = trc(
+        &["compile", &file.display().to_string(), "-o", &netlist],
+        "",
+    );
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    let out = trc(&["check", &netlist], "");
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    assert!(
+        out.stderr.contains("rule `s.1` never fires"),
+        "{}",
+        out.stderr
+    );
+
+    // The slip of the issue: a truth reading of a distance. Its counterexample
+    // is a truth value in [0, 1] that fails both readings.
+    let [check, ..] = check_compile_run(
+        "distance_slip",
+        "main seq s { bar_distance < 3 & bar_distance -> move; }\n",
+    );
+    assert!(
+        check
+            .stderr
+            .contains("no rule fires when bar_distance = 0.5"),
+        "{}",
+        check.stderr
+    );
+}
+
+/// −0 and +0 are one endpoint: lookups once missed the merged one and panicked.
+#[test]
+fn negative_zero_is_zero() {
+    let [check, compile, run] = check_compile_run(
+        "negative_zero",
+        "main seq s { x < -0 -> move; x > 0 -> rotate; true -> nil; }\n",
+    );
+    // Complete, and no rule is dead (only the goal lint T0003 applies).
+    for out in [&check, &compile, &run] {
+        assert!(
+            !out.stderr.contains("T0001") && !out.stderr.contains("T0002"),
+            "{}",
+            out.stderr
+        );
+    }
+    assert_eq!(check.code, 0, "{}", check.stderr);
+    assert_eq!(compile.code, 0, "{}", compile.stderr);
+}
+
+/// "n + 1 pigeons in n holes" over truth percepts `p_i_j`: every pigeon in
+/// some hole, no two pigeons in one hole. Unsatisfiable, and exponential for
+/// a CDCL solver.
+fn pigeonhole(n: usize) -> String {
+    let some: Vec<String> = (1..=n + 1)
+        .map(|i| {
+            let holes: Vec<String> = (1..=n).map(|j| format!("p_{i}_{j}")).collect();
+            format!("({})", holes.join(" | "))
+        })
+        .collect();
+    let mut exclusive = Vec::new();
+    for j in 1..=n {
+        for a in 1..=n + 1 {
+            for b in a + 1..=n + 1 {
+                exclusive.push(format!("!(p_{a}_{j} & p_{b}_{j})"));
+            }
+        }
+    }
+    format!(
+        "main seq s {{\n    done -> nil;\n    {} & {} -> move;\n    true -> rotate;\n}}\n",
+        some.join(" & "),
+        exclusive.join(" & ")
+    )
+}
+
+/// The logic checks have a budget: `compile` and `run` are never delayed by
+/// a hard condition (this one took half a minute), and say that the checks
+/// were cut short instead of claiming anything.
+#[test]
+fn a_hard_condition_does_not_delay_compile_or_run() {
+    let dir = temp_dir("pigeonhole");
+    let file = dir.join("p.tr").display().to_string();
+    std::fs::write(&file, pigeonhole(8)).unwrap();
+    let netlist = dir.join("p.ron").display().to_string();
+    let compile = ["compile", file.as_str(), "-o", netlist.as_str()];
+    let run = ["run", file.as_str(), "--ticks", "3", "--format", "none"];
+    for args in [&compile[..], &run[..]] {
+        let start = std::time::Instant::now();
+        let out = trc(args, "");
+        let took = start.elapsed();
+        assert!(took.as_millis() < 2_000, "{args:?} took {took:?}");
+        assert!(out.stderr.contains("note[T0013]"), "{}", out.stderr);
+        assert!(!out.stderr.contains("T0002"), "{}", out.stderr);
+    }
 }

@@ -16,31 +16,44 @@ pub mod logic;
 pub mod world;
 
 use std::collections::HashSet;
+use std::time::Instant;
 
-use trc_diagnostics::{Diagnostic, Span};
+use trc_diagnostics::{Diagnostic, Severity, Span};
 use trc_netlist::Netlist;
+use trc_netlist::eval::{EvalOptions, Evaluator, Mode};
 use trc_netlist::ir::{InputId, NodeId};
 
-use crate::logic::{Circuit, Witness, inputs_of};
+pub use crate::logic::Budget;
+use crate::logic::{Answer, Circuit, Witness, inputs_of};
 
 /// Logic findings for every instance of the netlist, in rule order, crisp
-/// mode with threshold `cut`. A finding in a sequence called from several
-/// places is reported once, for the first instance that shows it.
+/// mode with threshold `cut`, with `trc check`'s budget ([`Budget::CHECK`]).
 pub fn analyse(netlist: &Netlist, cut: f64) -> Vec<Diagnostic> {
-    let mut circuit = Circuit::new(netlist, cut);
+    analyse_within(netlist, cut, Budget::CHECK)
+}
+
+/// Like [`analyse`], within `budget`. A finding in a sequence called from
+/// several places is reported once, for the first instance that shows it. A
+/// query the budget cannot decide gives note T0013 instead of a finding; when
+/// the time runs out, the remaining rules are left unchecked and one T0013
+/// note says so.
+pub fn analyse_within(netlist: &Netlist, cut: f64, budget: Budget) -> Vec<Diagnostic> {
+    let deadline = budget.time.map(|t| Instant::now() + t);
+    let mut circuit = Circuit::new(netlist, cut, budget, deadline);
     let mut out = Vec::new();
     let mut seen: HashSet<(&'static str, usize, usize)> = HashSet::new();
     let mut explained = 0;
+    let mut checked = 0;
     // Explaining a dead rule asks "K_i and none of the higher conditions"
     // with assumptions, in a second solver that holds no chain clauses.
-    let mut shadow_circuit: Option<Circuit<'_>> = None;
+    let mut shadow_circuit: Option<Circuit> = None;
     // Sub-sequence instances first, the entry last: each instance's "no rule
     // above fired" clauses are guarded by a selector literal that is retired
     // afterwards, except the entry's, which become permanent unit clauses —
     // propagated once, not on every query, which keeps long entry sequences
     // linear in solver work.
     let order = (1..netlist.instances.len()).chain(std::iter::once(0));
-    for index in order {
+    'instances: for index in order {
         let instance = &netlist.instances[index];
         let selector = if index == 0 {
             circuit.top()
@@ -51,24 +64,54 @@ pub fn analyse(netlist: &Netlist, cut: f64) -> Vec<Diagnostic> {
         for &b in &instance.blocks {
             let block = &netlist.blocks[b as usize];
             let k = circuit.lit(block.input);
-            if !circuit.satisfiable(&[selector, k])
-                && seen.insert(("T0002", block.span.0, block.span.1))
-            {
-                let explain = explained < EXPLAIN_AT_MOST;
-                explained += 1;
-                let shadow = shadow_circuit.get_or_insert_with(|| Circuit::new(netlist, cut));
-                out.push(dead_rule(netlist, shadow, index, b, &conditions, explain));
+            match circuit.solve(&[selector, k]) {
+                Answer::Sat => {}
+                Answer::Unsat => {
+                    if seen.insert(("T0002", block.span.0, block.span.1)) {
+                        let explain = explained < EXPLAIN_AT_MOST;
+                        explained += 1;
+                        let shadow = shadow_circuit
+                            .get_or_insert_with(|| Circuit::new(netlist, cut, budget, deadline));
+                        out.push(dead_rule(netlist, shadow, index, b, &conditions, explain));
+                    }
+                }
+                Answer::Unknown if circuit.timed_out() => {
+                    out.push(out_of_time(netlist, checked, budget));
+                    break 'instances;
+                }
+                Answer::Unknown => {
+                    if seen.insert(("T0013", block.span.0, block.span.1)) {
+                        out.push(undecided_rule(netlist, index, b, budget));
+                    }
+                }
             }
+            checked += 1;
             conditions.push(block.input);
             circuit.add_clause(&[!selector, !k]);
         }
-        if circuit.satisfiable(&[selector]) {
-            let first = &netlist.blocks[instance.blocks[0] as usize];
-            let last = &netlist.blocks[*instance.blocks.last().expect("a rule") as usize];
-            if seen.insert(("T0001", first.span.0, last.span.1)) {
-                let inputs = inputs_of(netlist, &conditions);
-                let witness = circuit.witness(&inputs);
-                out.push(incomplete(netlist, index, &witness));
+        let first = &netlist.blocks[instance.blocks[0] as usize];
+        let last = &netlist.blocks[*instance.blocks.last().expect("a rule") as usize];
+        match circuit.solve(&[selector]) {
+            Answer::Unsat => {}
+            Answer::Sat => {
+                if seen.insert(("T0001", first.span.0, last.span.1)) {
+                    let inputs = inputs_of(netlist, &conditions);
+                    let witness = circuit.witness(&inputs);
+                    out.push(if no_rule_fires(netlist, index, cut, &witness) {
+                        incomplete(netlist, index, &witness)
+                    } else {
+                        undecided_completeness(netlist, index, None)
+                    });
+                }
+            }
+            Answer::Unknown if circuit.timed_out() => {
+                out.push(out_of_time(netlist, checked, budget));
+                break 'instances;
+            }
+            Answer::Unknown => {
+                if seen.insert(("T0013", first.span.0, last.span.1)) {
+                    out.push(undecided_completeness(netlist, index, Some(budget)));
+                }
             }
         }
         if index != 0 {
@@ -76,6 +119,105 @@ pub fn analyse(netlist: &Netlist, cut: f64) -> Vec<Diagnostic> {
         }
     }
     out
+}
+
+/// Whether the crisp evaluator, given the counterexample `witness` (and 0 for
+/// every other input), finds every condition of instance `index` false: the
+/// solver's model is only printed once the circuit itself confirms it.
+fn no_rule_fires(
+    netlist: &Netlist,
+    index: usize,
+    cut: f64,
+    witness: &[(InputId, Witness)],
+) -> bool {
+    let mut frame = vec![0.0; netlist.inputs.len()];
+    for (i, w) in witness {
+        frame[*i as usize] = match *w {
+            Witness::Truth(b) => f64::from(u8::from(b)),
+            Witness::Number(v) => v,
+        };
+    }
+    let options = EvalOptions {
+        mode: Mode::Crisp,
+        cut,
+        ..EvalOptions::default()
+    };
+    let mut evaluator = Evaluator::new(netlist, options);
+    evaluator.eval(&frame);
+    netlist.instances[index]
+        .blocks
+        .iter()
+        .all(|&b| evaluator.value(netlist.blocks[b as usize].input) == 0.0)
+}
+
+fn note(message: String) -> Diagnostic {
+    let mut d = Diagnostic::warning(message).with_code("T0013");
+    d.severity = Severity::Note;
+    d
+}
+
+fn budget_words(budget: Budget) -> String {
+    format!(
+        "the solver gives up on a query after {} conflicts",
+        budget.conflicts_per_query
+    )
+}
+
+fn out_of_time(netlist: &Netlist, checked: usize, budget: Budget) -> Diagnostic {
+    let seconds = budget.time.map_or(0.0, |t| t.as_secs_f64());
+    note(format!(
+        "completeness and dead rules checked for {checked} of {} rules only: the checks' \
+         time budget ({seconds} s) ran out",
+        netlist.blocks.len()
+    ))
+    .with_help("run `trc check`, whose budget is larger (docs/checks.md)")
+}
+
+fn undecided_rule(netlist: &Netlist, index: usize, block: u32, budget: Budget) -> Diagnostic {
+    let b = &netlist.blocks[block as usize];
+    let mut d = note(format!(
+        "could not decide whether rule `{}` can fire: the solver's budget ran out",
+        b.id
+    ))
+    .with_primary(span_of(b), "undecided")
+    .with_note(budget_words(budget))
+    .with_help("simplify the condition, or run `trc check`, whose budget is larger");
+    if let Some(n) = instance_note(netlist, index) {
+        d = d.with_note(n);
+    }
+    d
+}
+
+/// The sequence may not be complete: the solver ran out of budget (`Some`),
+/// or found a frame that the evaluator does not confirm (`None`: floating
+/// point at extreme breakpoints).
+fn undecided_completeness(netlist: &Netlist, index: usize, budget: Option<Budget>) -> Diagnostic {
+    let inst = &netlist.instances[index];
+    let first = &netlist.blocks[inst.blocks[0] as usize];
+    let last = &netlist.blocks[*inst.blocks.last().expect("a rule") as usize];
+    let mut d = note(format!(
+        "could not decide whether sequence `{}` is complete: {}",
+        inst.seq,
+        if budget.is_some() {
+            "the solver's budget ran out"
+        } else {
+            "the frame the solver found is not confirmed by evaluating the circuit"
+        }
+    ))
+    .with_primary(span_of(last), "undecided")
+    .with_secondary(span_of(first), "the sequence's rules start here");
+    d = match budget {
+        Some(b) => d.with_note(budget_words(b)),
+        None => d.with_note(
+            "the analysis computes interval bounds in floating point, which can differ from \
+             the evaluator for breakpoints near the largest numbers",
+        ),
+    };
+    d = d.with_help("end the sequence with a default rule such as `true -> ...;`");
+    if let Some(n) = instance_note(netlist, index) {
+        d = d.with_note(n);
+    }
+    d
 }
 
 /// Dead rules whose shadowing rules are named; past this many, each dead
@@ -141,7 +283,7 @@ const MINIMISE_UP_TO: usize = 8;
 
 fn dead_rule(
     netlist: &Netlist,
-    circuit: &mut Circuit<'_>,
+    circuit: &mut Circuit,
     index: usize,
     block: u32,
     above: &[NodeId],
@@ -165,13 +307,15 @@ fn dead_rule(
     // Which higher rules shadow it: an unsatisfiable core of "K_i and none of
     // the higher conditions", shrunk by deletion to a minimal set.
     let mut shadow: Vec<usize> = (0..above.len()).collect();
-    let assumptions = |circuit: &Circuit<'_>, set: &[usize]| -> Vec<varisat::Lit> {
+    let assumptions = |circuit: &Circuit, set: &[usize]| -> Vec<batsat::Lit> {
         std::iter::once(k)
             .chain(set.iter().map(|&j| !circuit.lit(above[j])))
             .collect()
     };
     let all = assumptions(circuit, &shadow);
-    if !circuit.satisfiable(&all) {
+    // Past the budget (or the deadline) the set stays as it is: all the
+    // rules above, which together do shadow this one.
+    if circuit.solve(&all) == Answer::Unsat {
         let core = circuit.core();
         shadow.retain(|&j| core.contains(&!circuit.lit(above[j])));
     }
@@ -187,10 +331,10 @@ fn dead_rule(
         let mut without = shadow.clone();
         without.remove(i);
         let query = assumptions(circuit, &without);
-        if circuit.satisfiable(&query) {
-            i += 1;
-        } else {
+        if circuit.solve(&query) == Answer::Unsat {
             shadow = without;
+        } else {
+            i += 1;
         }
     }
     let shadowing: Vec<&trc_netlist::ir::EisaBlock> = shadow
@@ -224,4 +368,93 @@ fn dead_rule(
         d = d.with_note(n);
     }
     d
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn findings(source: &str, budget: Budget) -> Vec<Diagnostic> {
+        let netlist = trc_netlist::compile(source, None).expect("compiles");
+        analyse_within(&netlist, 1.0, budget)
+    }
+
+    /// A pigeonhole condition: 5 pigeons in 4 holes, unsatisfiable.
+    const PIGEONHOLE: &str = "main seq s { \
+        (a1 | a2 | a3 | a4) & (b1 | b2 | b3 | b4) & (c1 | c2 | c3 | c4) \
+        & (d1 | d2 | d3 | d4) & (e1 | e2 | e3 | e4) \
+        & !(a1 & b1) & !(a1 & c1) & !(a1 & d1) & !(a1 & e1) & !(b1 & c1) \
+        & !(b1 & d1) & !(b1 & e1) & !(c1 & d1) & !(c1 & e1) & !(d1 & e1) \
+        & !(a2 & b2) & !(a2 & c2) & !(a2 & d2) & !(a2 & e2) & !(b2 & c2) \
+        & !(b2 & d2) & !(b2 & e2) & !(c2 & d2) & !(c2 & e2) & !(d2 & e2) \
+        & !(a3 & b3) & !(a3 & c3) & !(a3 & d3) & !(a3 & e3) & !(b3 & c3) \
+        & !(b3 & d3) & !(b3 & e3) & !(c3 & d3) & !(c3 & e3) & !(d3 & e3) \
+        & !(a4 & b4) & !(a4 & c4) & !(a4 & d4) & !(a4 & e4) & !(b4 & c4) \
+        & !(b4 & d4) & !(b4 & e4) & !(c4 & d4) & !(c4 & e4) & !(d4 & e4) -> move; \
+        true -> rotate; }";
+
+    #[test]
+    fn past_the_conflict_budget_a_rule_is_undecided_not_dead() {
+        let tight = Budget {
+            conflicts_per_query: 1,
+            time: None,
+        };
+        let found = findings(PIGEONHOLE, tight);
+        assert_eq!(found.len(), 1, "{found:?}");
+        assert_eq!(found[0].code, Some("T0013"));
+        assert_eq!(found[0].severity, Severity::Note);
+        assert!(found[0].message.contains("rule `s.1`"), "{found:?}");
+        // With the default budget the rule is found dead.
+        let found = findings(PIGEONHOLE, Budget::CHECK);
+        assert_eq!(found.len(), 1, "{found:?}");
+        assert_eq!(found[0].code, Some("T0002"));
+    }
+
+    #[test]
+    fn past_the_deadline_the_checks_stop_and_say_so() {
+        let none = Budget {
+            conflicts_per_query: u64::MAX,
+            time: Some(std::time::Duration::ZERO),
+        };
+        let found = findings("main seq s { a -> move; a -> rotate; }", none);
+        assert_eq!(found.len(), 1, "{found:?}");
+        assert_eq!(found[0].code, Some("T0013"));
+        assert!(
+            found[0].message.contains("checked for 0 of 2 rules"),
+            "{found:?}"
+        );
+    }
+
+    /// A frame the evaluator does not confirm is not printed: here the
+    /// evaluator's `(x − a) / (b − a)` is 0 or NaN because `b − a` overflows.
+    #[test]
+    fn an_unconfirmed_counterexample_is_not_printed() {
+        let e = format!("{:.0}", 1e308);
+        let found = findings(
+            &format!("main seq s {{ down(y, -{e}, {e}) -> move; }}"),
+            Budget::CHECK,
+        );
+        assert_eq!(found.len(), 1, "{found:?}");
+        assert_eq!(found[0].code, Some("T0013"));
+        assert!(found[0].message.contains("is complete"), "{found:?}");
+    }
+
+    /// No frame value lies above `f64::MAX`, and the one below it is printed
+    /// as what it is.
+    #[test]
+    fn counterexamples_are_finite_and_inside_their_region() {
+        let max = format!("{:.0}", f64::MAX);
+        let found = findings(
+            &format!("main seq s {{ x <= {max} -> move; }}"),
+            Budget::CHECK,
+        );
+        assert!(found.is_empty(), "{found:?}");
+        let found = findings(
+            &format!("main seq s {{ x >= {max} -> move; }}"),
+            Budget::CHECK,
+        );
+        assert_eq!(found.len(), 1, "{found:?}");
+        let below = format!("x = {}", f64::MAX.next_down());
+        assert!(found[0].message.ends_with(&below), "{found:?}");
+    }
 }

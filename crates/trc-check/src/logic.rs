@@ -8,18 +8,95 @@
 //! encoded once over the elementary regions its atoms' endpoints cut the
 //! number line into (an order encoding: `y_j` means "x lies in region j or
 //! above"), and every atom becomes the conjunction of two of those literals.
-//! Gates are Tseitin-encoded in index order (the netlist is topologically
-//! sorted), so the encoding is linear in the netlist and never recurses.
+//! A truth percept that is also compared or fuzzified (`x & x < 0.5`) is one
+//! number restricted to [0, 1], and reading it as a truth value is the atom
+//! `x ≥ cut` over that same number. Regions that hold no finite `f64` (above
+//! `f64::MAX`, or between two adjacent floats) are excluded, so every model
+//! is a legal frame. Gates are Tseitin-encoded in index order (the netlist is
+//! topologically sorted), so the encoding is linear in the netlist and never
+//! recurses.
 //!
-//! The analysis is exact: a satisfying assignment is a real crisp frame, and
-//! an unsatisfiable query has no crisp frame at all. (For a `--cut` below 1,
-//! interval bounds are computed in floating point and may differ from the
-//! evaluator at a breakpoint by one rounding step.)
+//! The analysis is exact up to floating point: a satisfying assignment is a
+//! real crisp frame, and an unsatisfiable query has no crisp frame at all.
+//! (Interval bounds are computed in floating point and may differ from the
+//! evaluator at a breakpoint by one rounding step, or more for breakpoints
+//! near `f64::MAX`; the caller confirms every counterexample with the
+//! evaluator before printing it.) Each solve has a [`Budget`]; past it the
+//! answer is [`Answer::Unknown`], never a guess.
 
-use std::collections::HashMap;
+use std::cell::Cell;
+use std::collections::{HashMap, HashSet};
+use std::time::{Duration, Instant};
 
+use batsat::{Callbacks, Lit, SolverInterface, lbool};
 use trc_netlist::ir::{Compare, InputId, InputKind, Membership, Netlist, Node, NodeId};
-use varisat::{ExtendFormula, Lit, Solver};
+
+/// How much solver work one analysis may spend.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Budget {
+    /// Conflicts one query may take before its answer is "unknown".
+    pub conflicts_per_query: u64,
+    /// Wall-clock time for the whole analysis; `None` is unlimited.
+    pub time: Option<Duration>,
+}
+
+impl Budget {
+    /// `trc check`: a thorough analysis, which may take seconds per hard query.
+    pub const CHECK: Budget = Budget {
+        conflicts_per_query: 100_000,
+        time: None,
+    };
+    /// `trc compile` and `trc run`: the checks must never delay them noticeably.
+    pub const COMPILE: Budget = Budget {
+        conflicts_per_query: 2_000,
+        time: Some(Duration::from_millis(200)),
+    };
+}
+
+/// A solver's answer under a budget.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Answer {
+    Sat,
+    Unsat,
+    /// The budget ran out first.
+    Unknown,
+}
+
+/// Counts conflicts and watches the clock, so that a solve stops when the
+/// budget is spent (batsat asks [`Callbacks::stop`] before every decision).
+struct Limits {
+    conflicts: u64,
+    max_conflicts: u64,
+    deadline: Option<Instant>,
+    /// Reading the clock costs more than a decision; read it every 64 asks.
+    asks: Cell<u32>,
+    timed_out: Cell<bool>,
+}
+
+impl Callbacks for Limits {
+    fn on_new_clause(&mut self, _c: &[Lit], src: batsat::ClauseKind) {
+        if src == batsat::ClauseKind::Learnt {
+            self.conflicts += 1;
+        }
+    }
+
+    fn stop(&self) -> bool {
+        if self.conflicts >= self.max_conflicts || self.timed_out.get() {
+            return true;
+        }
+        let asks = self.asks.get().wrapping_add(1);
+        self.asks.set(asks);
+        if asks.is_multiple_of(64)
+            && let Some(d) = self.deadline
+            && Instant::now() >= d
+        {
+            self.timed_out.set(true);
+        }
+        self.timed_out.get()
+    }
+}
+
+type Solver = batsat::Solver<Limits>;
 
 /// One side of an interval: `None` is unbounded.
 #[derive(Debug, Clone, Copy)]
@@ -35,31 +112,56 @@ struct Interval {
     hi: Option<Bound>,
 }
 
-fn closed(value: f64) -> Option<Bound> {
-    Some(Bound {
-        value,
-        closed: true,
-    })
+/// A bound at `value`, with −0 read as +0 (they are one point, and endpoints
+/// are sorted and looked up with `total_cmp`, which tells them apart) and an
+/// infinite value kept just past the finite numbers: `lo` +∞ becomes
+/// "above `f64::MAX`", an excluded region, and −∞ "unbounded" (and the
+/// reverse for `hi`).
+fn bound(value: f64, closed: bool, is_lo: bool) -> Option<Bound> {
+    let value = value + 0.0;
+    if value.is_infinite() {
+        return if (value > 0.0) == is_lo {
+            Some(Bound {
+                value: value.signum() * f64::MAX,
+                closed: false,
+            })
+        } else {
+            None
+        };
+    }
+    Some(Bound { value, closed })
 }
 
-fn open(value: f64) -> Option<Bound> {
-    Some(Bound {
-        value,
-        closed: false,
-    })
+/// `a + t·(b − a)` for `a ≤ b` and `t` in [0, 1], finite whenever `a` and `b`
+/// are (the direct formula overflows when `b − a` exceeds `f64::MAX`).
+fn between(a: f64, b: f64, t: f64) -> f64 {
+    if t == 0.0 {
+        return a;
+    }
+    if t == 1.0 {
+        return b;
+    }
+    let direct = a + t * (b - a);
+    if direct.is_finite() {
+        direct
+    } else {
+        a * (1.0 - t) + b * t
+    }
 }
 
 /// Where a membership function is ≥ `cut`, or a comparison holds.
 fn interval(node: &Node, cut: f64) -> Option<(InputId, Interval)> {
     let iv = |lo, hi| Interval { lo, hi };
+    let lo = |v, closed| bound(v, closed, true);
+    let hi = |v, closed| bound(v, closed, false);
     Some(match *node {
         Node::Cmp(i, op, t) => (
             i,
             match op {
-                Compare::Lt => iv(None, open(t)),
-                Compare::Le => iv(None, closed(t)),
-                Compare::Gt => iv(open(t), None),
-                Compare::Ge => iv(closed(t), None),
+                Compare::Lt => iv(None, hi(t, false)),
+                Compare::Le => iv(None, hi(t, true)),
+                Compare::Gt => iv(lo(t, false), None),
+                Compare::Ge => iv(lo(t, true), None),
             },
         ),
         Node::Member(i, mf) => {
@@ -67,16 +169,16 @@ fn interval(node: &Node, cut: f64) -> Option<(InputId, Interval)> {
             // vertical edge (a = b) jumps at a, where `up` is still 0.
             let rise = |a: f64, b: f64| {
                 if a < b {
-                    closed(a + cut * (b - a))
+                    lo(between(a, b, cut), true)
                 } else {
-                    open(a)
+                    lo(a, false)
                 }
             };
             let fall = |c: f64, d: f64| {
                 if c < d {
-                    closed(d - cut * (d - c))
+                    hi(between(c, d, 1.0 - cut), true)
                 } else {
-                    closed(c)
+                    hi(c, true)
                 }
             };
             (
@@ -87,22 +189,30 @@ fn interval(node: &Node, cut: f64) -> Option<(InputId, Interval)> {
                     Membership::Down(a, b) => iv(
                         None,
                         if a < b {
-                            closed(a + (1.0 - cut) * (b - a))
+                            hi(between(a, b, 1.0 - cut), true)
                         } else {
-                            closed(a)
+                            hi(a, true)
                         },
                     ),
                     Membership::Tri(a, b, c) => {
-                        iv(if a < b { rise(a, b) } else { closed(b) }, fall(b, c))
+                        iv(if a < b { rise(a, b) } else { lo(b, true) }, fall(b, c))
                     }
                     Membership::Trap(a, b, c, d) => {
-                        iv(if a < b { rise(a, b) } else { closed(b) }, fall(c, d))
+                        iv(if a < b { rise(a, b) } else { lo(b, true) }, fall(c, d))
                     }
                 },
             )
         }
         _ => return None,
     })
+}
+
+/// The atom "x ≥ cut": a truth input read as a truth value.
+fn at_least(cut: f64) -> Interval {
+    Interval {
+        lo: bound(cut, true, true),
+        hi: None,
+    }
 }
 
 /// A numeric percept's regions: the sorted endpoints and the order literals.
@@ -117,7 +227,23 @@ impl Number {
         2 * self.points.len() + 1
     }
 
-    /// A value inside region `r` (points are odd regions).
+    /// Whether region `r` holds a finite number (points are odd regions).
+    fn holds_a_number(&self, r: usize) -> bool {
+        let k = self.points.len();
+        if r % 2 == 1 || k == 0 {
+            return true;
+        }
+        if r == 0 {
+            return self.points[0] > -f64::MAX;
+        }
+        if r == 2 * k {
+            return self.points[k - 1] < f64::MAX;
+        }
+        self.points[r / 2 - 1].next_up() < self.points[r / 2]
+    }
+
+    /// A finite value inside region `r`, which [`Number::holds_a_number`]:
+    /// a round one where the region allows it.
     fn representative(&self, r: usize) -> f64 {
         let k = self.points.len();
         if k == 0 {
@@ -127,29 +253,38 @@ impl Number {
             return self.points[r / 2];
         }
         if r == 0 {
-            return self.points[0] - 1.0;
+            let p = self.points[0];
+            return if p - 1.0 < p { p - 1.0 } else { p.next_down() };
         }
         if r == 2 * k {
-            return self.points[k - 1] + 1.0;
+            let p = self.points[k - 1];
+            return if p + 1.0 > p { p + 1.0 } else { p.next_up() };
         }
-        (self.points[r / 2 - 1] + self.points[r / 2]) / 2.0
+        let (p, q) = (self.points[r / 2 - 1], self.points[r / 2]);
+        // Halves first: p + q may overflow.
+        let mid = p / 2.0 + q / 2.0;
+        if p < mid && mid < q { mid } else { p.next_up() }
+    }
+
+    /// The index of endpoint `v`, which was collected (and normalised) when
+    /// the regions were built.
+    fn index(&self, v: f64) -> usize {
+        match self.points.binary_search_by(|p| p.total_cmp(&v)) {
+            Ok(i) => i,
+            Err(_) => unreachable!("endpoint {v} was not collected"),
+        }
     }
 
     /// The region range `[l, h]` an interval covers; `None` when empty.
     fn range(&self, iv: &Interval) -> Option<(usize, usize)> {
-        let index = |v: f64| {
-            self.points
-                .binary_search_by(|p| p.total_cmp(&v))
-                .expect("every endpoint was collected")
-        };
         let l = match iv.lo {
             None => 0,
-            Some(b) => 2 * index(b.value) + if b.closed { 1 } else { 2 },
+            Some(b) => 2 * self.index(b.value) + if b.closed { 1 } else { 2 },
         };
         let h = match iv.hi {
             None => self.regions() - 1,
             Some(b) => {
-                let j = 2 * index(b.value) + 1;
+                let j = 2 * self.index(b.value) + 1;
                 if b.closed { j } else { j - 1 }
             }
         };
@@ -161,25 +296,34 @@ impl Number {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Witness {
     Truth(bool),
+    /// A number, or a truth input that is also read as a number (in [0, 1]).
     Number(f64),
 }
 
 /// The crisp netlist in a SAT solver, with one literal per gate.
-pub struct Circuit<'n> {
-    netlist: &'n Netlist,
-    pub solver: Solver<'static>,
+pub struct Circuit {
+    solver: Solver,
+    cut: f64,
     lits: Vec<Lit>,
     truth: HashMap<InputId, Lit>,
     numbers: HashMap<InputId, Number>,
     top: Lit,
 }
 
-impl<'n> Circuit<'n> {
-    /// Encodes every gate of `netlist` under crisp cut `cut`.
-    pub fn new(netlist: &'n Netlist, cut: f64) -> Self {
-        let mut solver = Solver::new();
-        let top = solver.new_lit();
-        solver.add_clause(&[top]);
+impl Circuit {
+    /// Encodes every gate of `netlist` under crisp cut `cut`; each later
+    /// solve gets `budget`'s conflicts, and all of them end at `deadline`.
+    pub fn new(netlist: &Netlist, cut: f64, budget: Budget, deadline: Option<Instant>) -> Self {
+        let limits = Limits {
+            conflicts: 0,
+            max_conflicts: budget.conflicts_per_query,
+            deadline,
+            asks: Cell::new(0),
+            timed_out: Cell::new(false),
+        };
+        let mut solver = Solver::new(batsat::SolverOpts::default(), limits);
+        let top = Lit::new(solver.new_var_default(), true);
+        solver.add_clause_reuse(&mut vec![top]);
 
         // Every endpoint of every atom over each numeric input.
         let mut endpoints: HashMap<InputId, Vec<f64>> = HashMap::new();
@@ -190,42 +334,80 @@ impl<'n> Circuit<'n> {
                 e.extend(iv.hi.map(|b| b.value));
             }
         }
+        // A truth input read as a number too is a number in [0, 1], and its
+        // truth reading is the atom `x ≥ cut`.
+        let truth_numbers: HashSet<InputId> = endpoints
+            .keys()
+            .copied()
+            .filter(|&i| netlist.inputs[i as usize].kind == InputKind::Truth)
+            .collect();
+        for &i in &truth_numbers {
+            let e = endpoints.get_mut(&i).expect("a key");
+            e.extend([0.0, 1.0]);
+            e.extend(at_least(cut).lo.map(|b| b.value));
+        }
         let mut numbers = HashMap::new();
         for (i, input) in netlist.inputs.iter().enumerate() {
-            if input.kind != InputKind::Number {
+            let i = i as InputId;
+            if input.kind != InputKind::Number && !truth_numbers.contains(&i) {
                 continue;
             }
-            let mut points = endpoints.remove(&(i as InputId)).unwrap_or_default();
+            let mut points = endpoints.remove(&i).unwrap_or_default();
             points.sort_by(f64::total_cmp);
             points.dedup();
-            let ge: Vec<Lit> = (0..2 * points.len()).map(|_| solver.new_lit()).collect();
+            let ge: Vec<Lit> = (0..2 * points.len())
+                .map(|_| Lit::new(solver.new_var_default(), true))
+                .collect();
             for w in ge.windows(2) {
                 // y_{j+1} -> y_j
-                solver.add_clause(&[!w[1], w[0]]);
+                solver.add_clause_reuse(&mut vec![!w[1], w[0]]);
             }
-            numbers.insert(i as InputId, Number { points, ge });
+            let number = Number { points, ge };
+            // No legal frame value lies in an empty region: exclude it.
+            let last = number.regions() - 1;
+            for r in (0..=last).filter(|&r| !number.holds_a_number(r)) {
+                let mut clause = Vec::new();
+                if r > 0 {
+                    clause.push(!number.ge[r - 1]);
+                }
+                if r < last {
+                    clause.push(number.ge[r]);
+                }
+                solver.add_clause_reuse(&mut clause);
+            }
+            if truth_numbers.contains(&i) {
+                // At or above the point 0, at or below the point 1.
+                let (zero, one) = (number.index(0.0), number.index(1.0));
+                solver.add_clause_reuse(&mut vec![number.ge[2 * zero]]);
+                solver.add_clause_reuse(&mut vec![!number.ge[2 * one + 1]]);
+            }
+            numbers.insert(i, number);
         }
 
         let mut c = Circuit {
-            netlist,
             solver,
+            cut,
             lits: Vec::with_capacity(netlist.nodes.len()),
             truth: HashMap::new(),
             numbers,
             top,
         };
         for node in &netlist.nodes {
-            let lit = c.encode(node, cut);
+            let lit = c.encode(node);
             c.lits.push(lit);
         }
         c
     }
 
+    fn new_lit(&mut self) -> Lit {
+        Lit::new(self.solver.new_var_default(), true)
+    }
+
     fn and(&mut self, a: Lit, b: Lit) -> Lit {
-        let v = self.solver.new_lit();
-        self.solver.add_clause(&[!v, a]);
-        self.solver.add_clause(&[!v, b]);
-        self.solver.add_clause(&[v, !a, !b]);
+        let v = self.new_lit();
+        self.add_clause(&[!v, a]);
+        self.add_clause(&[!v, b]);
+        self.add_clause(&[v, !a, !b]);
         v
     }
 
@@ -233,33 +415,39 @@ impl<'n> Circuit<'n> {
         !self.and(!a, !b)
     }
 
-    fn encode(&mut self, node: &Node, cut: f64) -> Lit {
+    /// The literal of "input `i` lies in `iv`".
+    fn atom(&mut self, i: InputId, iv: &Interval) -> Lit {
+        let number = &self.numbers[&i];
+        let Some((l, h)) = number.range(iv) else {
+            return !self.top;
+        };
+        let last = number.regions() - 1;
+        let lower = if l == 0 { self.top } else { number.ge[l - 1] };
+        let upper = if h == last { self.top } else { !number.ge[h] };
+        self.and(lower, upper)
+    }
+
+    fn encode(&mut self, node: &Node) -> Lit {
         match *node {
             Node::Const(v) => {
-                if v >= cut {
+                if v >= self.cut {
                     self.top
                 } else {
                     !self.top
                 }
             }
+            Node::Percept(i) if self.numbers.contains_key(&i) => self.atom(i, &at_least(self.cut)),
             Node::Percept(i) => {
                 if let Some(&l) = self.truth.get(&i) {
                     return l;
                 }
-                let l = self.solver.new_lit();
+                let l = self.new_lit();
                 self.truth.insert(i, l);
                 l
             }
             Node::Member(..) | Node::Cmp(..) => {
-                let (i, iv) = interval(node, cut).expect("an atom has an interval");
-                let number = &self.numbers[&i];
-                let Some((l, h)) = number.range(&iv) else {
-                    return !self.top;
-                };
-                let last = number.regions() - 1;
-                let lower = if l == 0 { self.top } else { number.ge[l - 1] };
-                let upper = if h == last { self.top } else { !number.ge[h] };
-                self.and(lower, upper)
+                let (i, iv) = interval(node, self.cut).expect("an atom has an interval");
+                self.atom(i, &iv)
             }
             Node::Not(a) => !self.lits[a as usize],
             Node::Very(a) | Node::Somewhat(a) => self.lits[a as usize],
@@ -279,65 +467,61 @@ impl<'n> Circuit<'n> {
         self.lits[node as usize]
     }
 
-    /// A fresh literal constrained to `a ∧ ¬b`.
-    pub fn and_not(&mut self, a: Lit, b: Lit) -> Lit {
-        self.and(a, !b)
-    }
-
     /// A fresh unconstrained literal (a selector for guarded clauses).
     pub fn fresh(&mut self) -> Lit {
-        self.solver.new_lit()
+        self.new_lit()
     }
 
     pub fn add_clause(&mut self, clause: &[Lit]) {
-        self.solver.add_clause(clause);
+        self.solver.add_clause_reuse(&mut clause.to_vec());
     }
 
     pub fn top(&self) -> Lit {
         self.top
     }
 
-    /// Solves under `assumptions`; `true` when satisfiable.
-    pub fn satisfiable(&mut self, assumptions: &[Lit]) -> bool {
-        self.solver.assume(assumptions);
-        // varisat fails only on proof-writing errors, which we never enable.
-        self.solver.solve().unwrap_or(false)
+    /// Whether the analysis's deadline has passed: every later solve is
+    /// [`Answer::Unknown`].
+    pub fn timed_out(&self) -> bool {
+        let limits = self.solver.cb();
+        limits.timed_out.get() || limits.deadline.is_some_and(|d| Instant::now() >= d)
     }
 
-    /// After an unsatisfiable [`Circuit::satisfiable`]: the assumptions that
-    /// were needed.
-    pub fn core(&self) -> Vec<Lit> {
-        self.solver
-            .failed_core()
-            .map(<[Lit]>::to_vec)
-            .unwrap_or_default()
-    }
-
-    /// After a satisfiable solve: the value of each of `inputs`.
-    pub fn witness(&self, inputs: &[InputId]) -> Vec<(InputId, Witness)> {
-        // The model lists every variable once; index it so each lookup is O(1).
-        let mut positive = Vec::new();
-        for l in self.solver.model().unwrap_or_default() {
-            let i = l.var().index();
-            if i >= positive.len() {
-                positive.resize(i + 1, false);
-            }
-            positive[i] = l.is_positive();
+    /// Solves under `assumptions`, within the budget.
+    pub fn solve(&mut self, assumptions: &[Lit]) -> Answer {
+        if self.timed_out() {
+            self.solver.cb().timed_out.set(true);
+            return Answer::Unknown;
         }
-        let truth_of =
-            |l: Lit| positive.get(l.var().index()).copied().unwrap_or(false) == l.is_positive();
+        self.solver.cb_mut().conflicts = 0;
+        let result = self.solver.solve_limited(assumptions);
+        if result == lbool::TRUE {
+            Answer::Sat
+        } else if result == lbool::FALSE {
+            Answer::Unsat
+        } else {
+            Answer::Unknown
+        }
+    }
+
+    /// After an [`Answer::Unsat`]: the assumptions that were needed.
+    pub fn core(&self) -> Vec<Lit> {
+        // The final conflict is a clause over the negated assumptions.
+        self.solver.unsat_core().iter().map(|&l| !l).collect()
+    }
+
+    /// After an [`Answer::Sat`]: the value of each of `inputs`.
+    pub fn witness(&self, inputs: &[InputId]) -> Vec<(InputId, Witness)> {
+        let truth_of = |l: Lit| SolverInterface::value_lit(&self.solver, l) == lbool::TRUE;
         inputs
             .iter()
             .map(|&i| {
-                let w = match self.netlist.inputs[i as usize].kind {
-                    InputKind::Truth => {
-                        Witness::Truth(self.truth.get(&i).is_some_and(|&l| truth_of(l)))
-                    }
-                    InputKind::Number => {
-                        let n = &self.numbers[&i];
+                let w = match self.numbers.get(&i) {
+                    Some(n) => {
                         let region = n.ge.iter().take_while(|&&l| truth_of(l)).count();
                         Witness::Number(n.representative(region))
                     }
+                    None => Witness::Truth(self.truth.get(&i).is_some_and(|&l| truth_of(l))),
                 };
                 (i, w)
             })

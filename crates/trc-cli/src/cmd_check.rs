@@ -2,6 +2,7 @@
 
 use std::process::ExitCode;
 
+use trc_check::Budget;
 use trc_diagnostics::{Diagnostic, Severity};
 use trc_netlist::Netlist;
 
@@ -11,14 +12,16 @@ use crate::report::{Source, emit};
 use crate::{CmdResult, Failure};
 
 /// Every warning `trc check` gives a `.tr` program, without a world: the
-/// lints and the logic checks under crisp threshold `cut`, in source order.
+/// lints and the logic checks under crisp threshold `cut` within `budget`,
+/// in source order.
 pub fn warnings(
     program: &trc_netlist::resolve::Program<'_>,
     netlist: &Netlist,
     cut: f64,
+    budget: Budget,
 ) -> Vec<Diagnostic> {
     let mut found = trc_check::lints::lints(program);
-    found.extend(trc_check::analyse(netlist, cut));
+    found.extend(trc_check::analyse_within(netlist, cut, budget));
     sort(&mut found);
     found
 }
@@ -35,7 +38,7 @@ pub fn compile_warnings(
     cut: f64,
 ) -> Vec<Diagnostic> {
     if netlist.blocks.len() <= LOGIC_CHECKS_IN_COMPILE {
-        return warnings(program, netlist, cut);
+        return warnings(program, netlist, cut, Budget::COMPILE);
     }
     let mut found = trc_check::lints::lints(program);
     sort(&mut found);
@@ -76,7 +79,7 @@ pub fn run(args: &CheckArgs) -> CmdResult {
     } else {
         let file = parse_source(&name, &text)?;
         let (program, netlist) = resolve_and_lower(&name, &text, &file, args.entry.as_deref())?;
-        let found = warnings(&program, &netlist, args.cut);
+        let found = warnings(&program, &netlist, args.cut, Budget::CHECK);
         let uses = trc_check::world::Uses::of(&file);
         (netlist, found, Some(uses))
     };
