@@ -314,8 +314,10 @@ fn dead_rule(
     };
     let all = assumptions(circuit, &shadow);
     // Past the budget (or the deadline) the set stays as it is: all the
-    // rules above, which together do shadow this one.
-    if circuit.solve(&all) == Answer::Unsat {
+    // rules above, which together do shadow this one. With no rule above,
+    // the answer is known (the condition is never true): a hard condition is
+    // not solved twice.
+    if !shadow.is_empty() && circuit.solve(&all) == Answer::Unsat {
         let core = circuit.core();
         shadow.retain(|&j| core.contains(&!circuit.lit(above[j])));
     }
@@ -423,6 +425,21 @@ mod tests {
             found[0].message.contains("checked for 0 of 2 rules"),
             "{found:?}"
         );
+    }
+
+    /// A hand-written netlist whose `Percept` reads a number input is read as
+    /// the evaluator reads it, `x ≥ cut`, not a panic.
+    #[test]
+    fn a_percept_of_a_number_input_is_its_cut() {
+        let mut netlist = trc_netlist::compile("main seq s { x < 3 -> move; }", None).unwrap();
+        for node in &mut netlist.nodes {
+            if let trc_netlist::ir::Node::Cmp(i, ..) = *node {
+                *node = trc_netlist::ir::Node::Percept(i);
+            }
+        }
+        let found = analyse(&netlist, 1.0);
+        assert_eq!(found.len(), 1, "{found:?}");
+        assert!(found[0].message.ends_with("x = 0"), "{found:?}");
     }
 
     /// A frame the evaluator does not confirm is not printed: here the

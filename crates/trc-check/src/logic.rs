@@ -342,9 +342,19 @@ impl Circuit {
             .filter(|&i| netlist.inputs[i as usize].kind == InputKind::Truth)
             .collect();
         for &i in &truth_numbers {
-            let e = endpoints.get_mut(&i).expect("a key");
-            e.extend([0.0, 1.0]);
-            e.extend(at_least(cut).lo.map(|b| b.value));
+            endpoints.get_mut(&i).expect("a key").extend([0.0, 1.0]);
+        }
+        // Any numeric input read as a truth value (a truth input also read as
+        // a number, or a hand-written netlist's `Percept` of a number input,
+        // which the evaluator cuts alike) has the endpoint of `x ≥ cut`.
+        for node in &netlist.nodes {
+            if let Node::Percept(i) = *node
+                && (truth_numbers.contains(&i)
+                    || netlist.inputs[i as usize].kind == InputKind::Number)
+            {
+                let e = endpoints.entry(i).or_default();
+                e.extend(at_least(cut).lo.map(|b| b.value));
+            }
         }
         let mut numbers = HashMap::new();
         for (i, input) in netlist.inputs.iter().enumerate() {
