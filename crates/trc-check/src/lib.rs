@@ -157,10 +157,17 @@ fn note(message: String) -> Diagnostic {
 }
 
 fn budget_words(budget: Budget) -> String {
-    format!(
-        "the solver gives up on a query after {} conflicts",
-        budget.conflicts_per_query
-    )
+    match budget.time_per_query {
+        Some(t) => format!(
+            "the solver gives up on a query after {} conflicts or {} s",
+            budget.conflicts_per_query,
+            t.as_secs_f64()
+        ),
+        None => format!(
+            "the solver gives up on a query after {} conflicts",
+            budget.conflicts_per_query
+        ),
+    }
 }
 
 fn out_of_time(netlist: &Netlist, checked: usize, budget: Budget) -> Diagnostic {
@@ -181,7 +188,10 @@ fn undecided_rule(netlist: &Netlist, index: usize, block: u32, budget: Budget) -
     ))
     .with_primary(span_of(b), "undecided")
     .with_note(budget_words(budget))
-    .with_help("simplify the condition, or run `trc check`, whose budget is larger");
+    .with_help(
+        "simplify the condition (`trc check` gives the solver a larger budget than `compile` \
+         and `run`)",
+    );
     if let Some(n) = instance_note(netlist, index) {
         d = d.with_note(n);
     }
@@ -399,6 +409,7 @@ mod tests {
     fn past_the_conflict_budget_a_rule_is_undecided_not_dead() {
         let tight = Budget {
             conflicts_per_query: 1,
+            time_per_query: None,
             time: None,
         };
         let found = findings(PIGEONHOLE, tight);
@@ -412,10 +423,29 @@ mod tests {
         assert_eq!(found[0].code, Some("T0002"));
     }
 
+    /// A query past its own time is undecided; the analysis goes on.
+    #[test]
+    fn past_the_time_per_query_a_rule_is_undecided() {
+        let instant = Budget {
+            conflicts_per_query: u64::MAX,
+            time_per_query: Some(std::time::Duration::ZERO),
+            time: None,
+        };
+        // With no time at all, every query is undecided, each on its own.
+        let found = findings(PIGEONHOLE, instant);
+        assert_eq!(found.len(), 2, "{found:?}");
+        for (d, rule) in found.iter().zip(["s.1", "s.2"]) {
+            assert_eq!(d.code, Some("T0013"));
+            let whether = format!("could not decide whether rule `{rule}` can fire");
+            assert!(d.message.contains(&whether), "{found:?}");
+        }
+    }
+
     #[test]
     fn past_the_deadline_the_checks_stop_and_say_so() {
         let none = Budget {
             conflicts_per_query: u64::MAX,
+            time_per_query: None,
             time: Some(std::time::Duration::ZERO),
         };
         let found = findings("main seq s { a -> move; a -> rotate; }", none);

@@ -36,6 +36,9 @@ use trc_netlist::ir::{Compare, InputId, InputKind, Membership, Netlist, Node, No
 pub struct Budget {
     /// Conflicts one query may take before its answer is "unknown".
     pub conflicts_per_query: u64,
+    /// Wall-clock time one query may take (a conflict costs more on a slow
+    /// machine or a long clause); `None` is unlimited.
+    pub time_per_query: Option<Duration>,
     /// Wall-clock time for the whole analysis; `None` is unlimited.
     pub time: Option<Duration>,
 }
@@ -44,11 +47,13 @@ impl Budget {
     /// `trc check`: a thorough analysis, which may take seconds per hard query.
     pub const CHECK: Budget = Budget {
         conflicts_per_query: 100_000,
+        time_per_query: Some(Duration::from_secs(10)),
         time: None,
     };
     /// `trc compile` and `trc run`: the checks must never delay them noticeably.
     pub const COMPILE: Budget = Budget {
         conflicts_per_query: 2_000,
+        time_per_query: None,
         time: Some(Duration::from_millis(200)),
     };
 }
@@ -67,10 +72,15 @@ pub enum Answer {
 struct Limits {
     conflicts: u64,
     max_conflicts: u64,
+    /// The analysis's deadline, and the current query's.
     deadline: Option<Instant>,
-    /// Reading the clock costs more than a decision; read it every 64 asks.
+    query_deadline: Option<Instant>,
+    time_per_query: Option<Duration>,
+    /// Reading the clock costs more than a decision; read it on the first
+    /// ask and every 64th.
     asks: Cell<u32>,
     timed_out: Cell<bool>,
+    query_timed_out: Cell<bool>,
 }
 
 impl Callbacks for Limits {
@@ -81,18 +91,24 @@ impl Callbacks for Limits {
     }
 
     fn stop(&self) -> bool {
-        if self.conflicts >= self.max_conflicts || self.timed_out.get() {
+        if self.conflicts >= self.max_conflicts
+            || self.timed_out.get()
+            || self.query_timed_out.get()
+        {
             return true;
         }
         let asks = self.asks.get().wrapping_add(1);
         self.asks.set(asks);
-        if asks.is_multiple_of(64)
-            && let Some(d) = self.deadline
-            && Instant::now() >= d
-        {
-            self.timed_out.set(true);
+        if asks % 64 == 1 && (self.deadline.is_some() || self.query_deadline.is_some()) {
+            let now = Instant::now();
+            if self.deadline.is_some_and(|d| now >= d) {
+                self.timed_out.set(true);
+            }
+            if self.query_deadline.is_some_and(|d| now >= d) {
+                self.query_timed_out.set(true);
+            }
         }
-        self.timed_out.get()
+        self.timed_out.get() || self.query_timed_out.get()
     }
 }
 
@@ -318,8 +334,11 @@ impl Circuit {
             conflicts: 0,
             max_conflicts: budget.conflicts_per_query,
             deadline,
+            query_deadline: None,
+            time_per_query: budget.time_per_query,
             asks: Cell::new(0),
             timed_out: Cell::new(false),
+            query_timed_out: Cell::new(false),
         };
         let mut solver = Solver::new(batsat::SolverOpts::default(), limits);
         let top = Lit::new(solver.new_var_default(), true);
@@ -503,7 +522,11 @@ impl Circuit {
             self.solver.cb().timed_out.set(true);
             return Answer::Unknown;
         }
-        self.solver.cb_mut().conflicts = 0;
+        let limits = self.solver.cb_mut();
+        limits.conflicts = 0;
+        limits.query_deadline = limits.time_per_query.map(|t| Instant::now() + t);
+        limits.query_timed_out.set(false);
+        limits.asks.set(0);
         let result = self.solver.solve_limited(assumptions);
         if result == lbool::TRUE {
             Answer::Sat
