@@ -41,6 +41,9 @@ pub fn analyse_within(netlist: &Netlist, cut: f64, budget: Budget) -> Vec<Diagno
     let deadline = budget.time.map(|t| Instant::now() + t);
     let mut circuit = Circuit::new(netlist, cut, budget, deadline);
     let mut out = Vec::new();
+    // Findings seen, by kind and span. A one-rule sequence spans what its
+    // rule spans, so an undecided rule and an undecided sequence have keys
+    // of their own.
     let mut seen: HashSet<(&'static str, usize, usize)> = HashSet::new();
     let mut explained = 0;
     let mut checked = 0;
@@ -80,7 +83,7 @@ pub fn analyse_within(netlist: &Netlist, cut: f64, budget: Budget) -> Vec<Diagno
                     break 'instances;
                 }
                 Answer::Unknown => {
-                    if seen.insert(("T0013", block.span.0, block.span.1)) {
+                    if seen.insert(("T0013 rule", block.span.0, block.span.1)) {
                         out.push(undecided_rule(netlist, index, b, budget));
                     }
                 }
@@ -109,7 +112,7 @@ pub fn analyse_within(netlist: &Netlist, cut: f64, budget: Budget) -> Vec<Diagno
                 break 'instances;
             }
             Answer::Unknown => {
-                if seen.insert(("T0013", first.span.0, last.span.1)) {
+                if seen.insert(("T0013 sequence", first.span.0, last.span.1)) {
                     out.push(undecided_completeness(netlist, index, Some(budget)));
                 }
             }
