@@ -16,6 +16,8 @@ use std::path::{Path, PathBuf};
 use proptest::test_runner::{Config, TestCaseError, TestRunner};
 use trc_diagnostics::Diagnostic;
 
+mod pipeline;
+
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
@@ -134,13 +136,14 @@ const TOKENS: &[&str] = &[
     "{\"",
 ];
 
-/// One structure-aware edit of `text` (on character boundaries).
-fn mutate(rng: &mut Rng, text: &str) -> String {
+/// One structure-aware edit of `text` (on character boundaries), inserting
+/// one of `tokens` where it inserts.
+fn mutate_with(rng: &mut Rng, text: &str, tokens: &[&str]) -> String {
     let chars: Vec<char> = text.chars().collect();
     let n = chars.len();
     let at = rng.below(n + 1);
     let len = rng.below(16.min(n - at) + 1);
-    let token = TOKENS[rng.below(TOKENS.len())];
+    let token = tokens[rng.below(tokens.len())];
     let mut out: Vec<char> = Vec::with_capacity(n + 64);
     match rng.below(6) {
         0 => {
@@ -174,10 +177,10 @@ fn mutate(rng: &mut Rng, text: &str) -> String {
     out.into_iter().collect()
 }
 
-fn mutated(rng: &mut Rng, seeds: &[String]) -> String {
+fn mutated(rng: &mut Rng, seeds: &[String], tokens: &[&str]) -> String {
     let mut text = seeds[rng.below(seeds.len())].clone();
     for _ in 0..1 + rng.below(4) {
-        text = mutate(rng, &text);
+        text = mutate_with(rng, &text, tokens);
     }
     text
 }
@@ -203,12 +206,17 @@ fn located(text: &str, diagnostics: &[Diagnostic]) -> Result<(), TestCaseError> 
 
 /// Runs `property` for `cases()` seeds on a large stack (as the CLI does).
 fn fuzz(name: &'static str, property: fn(u64) -> Result<(), TestCaseError>) {
+    fuzz_cases(name, cases(), property);
+}
+
+/// [`fuzz`] with an explicit number of cases.
+fn fuzz_cases(name: &'static str, cases: u32, property: fn(u64) -> Result<(), TestCaseError>) {
     let handle = std::thread::Builder::new()
         .name(name.into())
         .stack_size(256 * 1024 * 1024)
         .spawn(move || {
             let mut runner = TestRunner::new(Config {
-                cases: cases(),
+                cases,
                 failure_persistence: None,
                 ..Config::default()
             });
@@ -225,7 +233,7 @@ fn program_case(seed: u64) -> Result<(), TestCaseError> {
         static SEEDS: Vec<String> = seeds(&["programs", "tests/bad", "tests/check", "tests/circuits"], &["tr"]);
     }
     let mut rng = Rng(seed);
-    let text = SEEDS.with(|s| mutated(&mut rng, s));
+    let text = SEEDS.with(|s| mutated(&mut rng, s, TOKENS));
     match trc_netlist::compile(&text, None) {
         Err(diagnostics) => located(&text, &diagnostics),
         Ok(netlist) => {
@@ -251,7 +259,7 @@ fn world_case(seed: u64) -> Result<(), TestCaseError> {
         static SEEDS: Vec<String> = seeds(&["programs", "tests/bad/worlds"], &["ron"]);
     }
     let mut rng = Rng(seed);
-    let text = SEEDS.with(|s| mutated(&mut rng, s));
+    let text = SEEDS.with(|s| mutated(&mut rng, s, TOKENS));
     match trc_botworld::World::from_ron(&text) {
         Err(d) => located(&text, &[d]),
         Ok(mut world) => {
@@ -287,7 +295,7 @@ fn frame_case(seed: u64) -> Result<(), TestCaseError> {
             .to_string(),
     ];
     let mut rng = Rng(seed);
-    let mut bytes = mutated(&mut rng, &seeds).into_bytes();
+    let mut bytes = mutated(&mut rng, &seeds, TOKENS).into_bytes();
     // A line as `trc eval` reads it is bytes: one case in four is cut at any
     // byte (perhaps inside a character) or gets a stray non-ASCII byte.
     match rng.below(8) {
