@@ -524,12 +524,18 @@ fn every_command(file: &Path, frames: &str, context: &str) -> Result<(), TestCas
 }
 
 fn binary_case(seed: u64) -> Result<(), TestCaseError> {
+    let dir = scratch(&format!("{seed:016x}"));
+    let result = binary_case_in(seed, &dir);
+    let _ = std::fs::remove_dir_all(&dir);
+    result
+}
+
+fn binary_case_in(seed: u64, dir: &Path) -> Result<(), TestCaseError> {
     thread_local! {
         static SEEDS: Vec<String> = seeds(&["programs", "tests/check", "tests/circuits"], &["tr"]);
     }
     let mut rng = Rng(seed);
-    let dir = scratch(&format!("{seed:016x}"));
-    let result = (|| {
+    {
         let (name, text) = match rng.below(3) {
             0 => ("program.tr", generated(seed)),
             1 => (
@@ -557,9 +563,7 @@ fn binary_case(seed: u64) -> Result<(), TestCaseError> {
             .map(|_| frame_line(&mut rng, netlist.as_ref()) + "\n")
             .collect();
         every_command(&file, &frames, &text)
-    })();
-    let _ = std::fs::remove_dir_all(&dir);
-    result
+    }
 }
 
 #[test]
