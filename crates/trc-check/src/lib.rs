@@ -478,18 +478,33 @@ mod tests {
         assert!(found[0].message.ends_with("x = 0"), "{found:?}");
     }
 
-    /// A frame the evaluator does not confirm is not printed: here the
-    /// evaluator's `(x − a) / (b − a)` is 0 or NaN because `b − a` overflows.
+    /// A frame is printed as a counterexample only if the evaluator confirms
+    /// that no rule fires on it. (Programs whose breakpoints made the
+    /// evaluator disagree with the solver, `down(y, -1e308, 1e308)`, are now
+    /// rejected by lowering, E0123; the confirmation stays as the guard.)
     #[test]
-    fn an_unconfirmed_counterexample_is_not_printed() {
-        let e = format!("{:.0}", 1e308);
-        let found = findings(
-            &format!("main seq s {{ down(y, -{e}, {e}) -> move; }}"),
-            Budget::CHECK,
-        );
-        assert_eq!(found.len(), 1, "{found:?}");
-        assert_eq!(found[0].code, Some("T0013"));
-        assert!(found[0].message.contains("is complete"), "{found:?}");
+    fn a_counterexample_must_be_confirmed_by_the_evaluator() {
+        let netlist =
+            trc_netlist::compile("main seq s { x < 1 -> move; }", None).expect("compiles");
+        let x = netlist.inputs.iter().position(|i| i.key == "x").expect("x") as InputId;
+        assert!(no_rule_fires(
+            &netlist,
+            0,
+            1.0,
+            &[(x, Witness::Number(2.0))]
+        ));
+        assert!(!no_rule_fires(
+            &netlist,
+            0,
+            1.0,
+            &[(x, Witness::Number(0.5))]
+        ));
+        assert!(!no_rule_fires(
+            &netlist,
+            0,
+            1.0,
+            &[(x, Witness::Number(-0.0))]
+        ));
     }
 
     /// No frame value lies above `f64::MAX`, and the one below it is printed
