@@ -400,6 +400,12 @@ impl Netlist {
                 Node::Const(v) if !(0.0..=1.0).contains(&v) => {
                     Some(format!("is the constant {v}, which is not in [0, 1]"))
                 }
+                // The compiler never writes −0, and the engines may fold a
+                // constant 0 to +0 where the reference would carry the sign
+                // through `T(E, −0)`; one spelling keeps them equal to the bit.
+                Node::Const(v) if v == 0.0 && v.is_sign_negative() => {
+                    Some("is the constant -0.0; write 0.0".into())
+                }
                 Node::Cmp(_, _, t) if !t.is_finite() => {
                     Some(format!("compares with {t}, which is not a finite number"))
                 }
