@@ -234,16 +234,16 @@ fn program_case(seed: u64) -> Result<(), TestCaseError> {
     }
     let mut rng = Rng(seed);
     let text = SEEDS.with(|s| mutated(&mut rng, s, TOKENS));
-    match trc_netlist::compile(&text, None) {
+    match trc_lower::compile(&text, None) {
         Err(diagnostics) => located(&text, &diagnostics),
         Ok(netlist) => {
             netlist
                 .validate()
                 .map_err(|e| TestCaseError::fail(format!("invalid netlist: {e}\n{text}")))?;
-            let back = trc_netlist::Netlist::from_text(&netlist.to_ron())
+            let back = trc_ir::Netlist::from_text(&netlist.to_ron())
                 .map_err(|e| TestCaseError::fail(format!("{e:?}\n{text}")))?;
             proptest::prop_assert_eq!(&back, &netlist);
-            let mut e = trc_netlist::Evaluator::new(&netlist, Default::default());
+            let mut e = trc_eval::Evaluator::new(&netlist, Default::default());
             e.eval(&vec![0.5; netlist.inputs.len()]);
             if netlist.blocks.len() <= 300 {
                 let found = trc_check::analyse(&netlist, 1.0);
@@ -284,9 +284,9 @@ fn world_case(seed: u64) -> Result<(), TestCaseError> {
 
 fn frame_case(seed: u64) -> Result<(), TestCaseError> {
     thread_local! {
-        static NETLIST: trc_netlist::Netlist = {
+        static NETLIST: trc_ir::Netlist = {
             let text = std::fs::read_to_string(root().join("programs/fuzzy_seek.tr")).expect("program");
-            trc_netlist::compile(&text, None).expect("compiles")
+            trc_lower::compile(&text, None).expect("compiles")
         };
     }
     let seeds = [
@@ -303,18 +303,18 @@ fn frame_case(seed: u64) -> Result<(), TestCaseError> {
         1 => bytes.insert(rng.below(bytes.len() + 1), 0x80 + rng.below(0x80) as u8),
         _ => {}
     }
-    let text = match trc_netlist::json_frame::line_text(&bytes) {
+    let text = match trc_cli::json_frame::line_text(&bytes) {
         Ok(text) => text,
         Err(d) => return located(&String::from_utf8_lossy(&bytes), &[*d]),
     };
     NETLIST.with(|netlist| {
         let mut values = vec![0.0; netlist.inputs.len()];
-        match trc_netlist::json_frame::read_frame(netlist, text, &mut values) {
+        match trc_cli::json_frame::read_frame(netlist, text, &mut values) {
             Err(d) => located(text, &[*d]),
             Ok(()) => {
                 for (v, input) in values.iter().zip(&netlist.inputs) {
                     proptest::prop_assert!(v.is_finite(), "{} = {v} from {text}", input.key);
-                    if input.kind == trc_netlist::ir::InputKind::Truth {
+                    if input.kind == trc_ir::InputKind::Truth {
                         proptest::prop_assert!((0.0..=1.0).contains(v), "{} = {v}", input.key);
                     }
                 }

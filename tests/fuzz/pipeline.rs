@@ -20,8 +20,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 use proptest::test_runner::TestCaseError;
-use trc_netlist::ir::{InputKind, Netlist};
-use trc_netlist::{Blend, EvalOptions, Evaluator, FastEvaluator, Mode, TNorm};
+use trc_eval::{Blend, EvalOptions, Evaluator, FastEvaluator, Mode, TNorm};
+use trc_ir::{InputKind, Netlist};
 
 use crate::{Rng, cases, fuzz, located, mutate_with, root, seeds};
 
@@ -275,7 +275,7 @@ fn run_botworld(netlist: &Netlist, options: EvalOptions) -> Result<(), TestCaseE
 fn library_case(seed: u64) -> Result<(), TestCaseError> {
     let mut rng = Rng(seed ^ 0x5eed);
     let text = generated(seed);
-    let netlist = match trc_netlist::compile(&text, None) {
+    let netlist = match trc_lower::compile(&text, None) {
         Err(diagnostics) => return located(&text, &diagnostics),
         Ok(netlist) => netlist,
     };
@@ -294,7 +294,7 @@ fn library_case(seed: u64) -> Result<(), TestCaseError> {
         located(&text, &trc_check::analyse(&netlist, cut))?;
     }
     let file = trc_syntax::parse(&text).map_err(|d| TestCaseError::fail(format!("{d:?}")))?;
-    let program = trc_netlist::resolve::resolve(&file, None)
+    let program = trc_lower::resolve::resolve(&file, None)
         .map_err(|d| TestCaseError::fail(format!("{d:?}")))?;
     located(&text, &trc_check::lints::lints(&program))?;
     evaluate(&mut rng, &netlist, &text)?;
@@ -343,7 +343,7 @@ const NETLIST_TOKENS: &[&str] = &[
 /// might make it: a kind flipped, a gate replaced, an index or a constant
 /// changed.
 fn structured_edit(rng: &mut Rng, netlist: &mut Netlist) {
-    use trc_netlist::ir::{Compare, Membership, Node};
+    use trc_ir::{Compare, Membership, Node};
     let nodes = netlist.nodes.len().max(1) as u32;
     let inputs = netlist.inputs.len().max(1) as u32;
     let index = |rng: &mut Rng, n: u32| rng.below(n as usize + 2) as u32;
@@ -395,7 +395,7 @@ fn edited_netlist(rng: &mut Rng) -> String {
     thread_local! {
         static NETLISTS: Vec<Netlist> = seeds(&["programs", "tests/check", "tests/circuits"], &["tr"])
             .iter()
-            .filter_map(|text| trc_netlist::compile(text, None).ok())
+            .filter_map(|text| trc_lower::compile(text, None).ok())
             .collect();
     }
     let mut netlist = NETLISTS.with(|n| n[rng.below(n.len())].clone());
@@ -555,7 +555,7 @@ fn binary_case_in(seed: u64, dir: &Path) -> Result<(), TestCaseError> {
         let file = dir.join(name);
         std::fs::write(&file, &text).expect("scratch file");
         let netlist = if name.ends_with(".tr") {
-            trc_netlist::compile(&text, None).ok()
+            trc_lower::compile(&text, None).ok()
         } else {
             Netlist::from_text(&text).ok()
         };

@@ -53,7 +53,7 @@ fn main() {
             program(rules)
         };
         let start = Instant::now();
-        let netlist = trc_netlist::compile(&text, None).expect("generated program compiles");
+        let netlist = trc_lower::compile(&text, None).expect("generated program compiles");
         let compiled = start.elapsed();
         let start = Instant::now();
         let findings = trc_check::analyse(&netlist, 1.0);

@@ -19,9 +19,9 @@ use std::collections::HashSet;
 use std::time::Instant;
 
 use trc_diagnostics::{Diagnostic, Severity, Span};
-use trc_netlist::Netlist;
-use trc_netlist::eval::{EvalOptions, Evaluator, Mode};
-use trc_netlist::ir::{InputId, NodeId};
+use trc_eval::{EvalOptions, Evaluator, Mode};
+use trc_ir::Netlist;
+use trc_ir::{InputId, NodeId};
 
 pub use crate::logic::Budget;
 use crate::logic::{Answer, Circuit, Witness, inputs_of};
@@ -250,7 +250,7 @@ fn instance_note(netlist: &Netlist, index: usize) -> Option<String> {
     })
 }
 
-fn span_of(block: &trc_netlist::ir::EisaBlock) -> Span {
+fn span_of(block: &trc_ir::EisaBlock) -> Span {
     block.span.0..block.span.1
 }
 
@@ -352,7 +352,7 @@ fn dead_rule(
             i += 1;
         }
     }
-    let shadowing: Vec<&trc_netlist::ir::EisaBlock> = shadow
+    let shadowing: Vec<&trc_ir::EisaBlock> = shadow
         .iter()
         .map(|&j| &netlist.blocks[inst.blocks[j] as usize])
         .collect();
@@ -393,7 +393,7 @@ mod tests {
     use super::*;
 
     fn findings(source: &str, budget: Budget) -> Vec<Diagnostic> {
-        let netlist = trc_netlist::compile(source, None).expect("compiles");
+        let netlist = trc_lower::compile(source, None).expect("compiles");
         analyse_within(&netlist, 1.0, budget)
     }
 
@@ -467,10 +467,10 @@ mod tests {
     /// the evaluator reads it, `x ≥ cut`, not a panic.
     #[test]
     fn a_percept_of_a_number_input_is_its_cut() {
-        let mut netlist = trc_netlist::compile("main seq s { x < 3 -> move; }", None).unwrap();
+        let mut netlist = trc_lower::compile("main seq s { x < 3 -> move; }", None).unwrap();
         for node in &mut netlist.nodes {
-            if let trc_netlist::ir::Node::Cmp(i, ..) = *node {
-                *node = trc_netlist::ir::Node::Percept(i);
+            if let trc_ir::Node::Cmp(i, ..) = *node {
+                *node = trc_ir::Node::Percept(i);
             }
         }
         let found = analyse(&netlist, 1.0);
@@ -484,8 +484,7 @@ mod tests {
     /// rejected by lowering, E0123; the confirmation stays as the guard.)
     #[test]
     fn a_counterexample_must_be_confirmed_by_the_evaluator() {
-        let netlist =
-            trc_netlist::compile("main seq s { x < 1 -> move; }", None).expect("compiles");
+        let netlist = trc_lower::compile("main seq s { x < 1 -> move; }", None).expect("compiles");
         let x = netlist.inputs.iter().position(|i| i.key == "x").expect("x") as InputId;
         assert!(no_rule_fires(
             &netlist,

@@ -2,7 +2,7 @@
 
 use rustc_hash::FxHashMap;
 use trc_diagnostics::Diagnostic;
-use trc_netlist::resolve::Program;
+use trc_lower::resolve::Program;
 use trc_syntax::ast::*;
 
 /// T0003 goal not first, T0004 `nil` below the first rule, T0005 sequence

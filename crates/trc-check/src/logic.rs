@@ -29,7 +29,7 @@ use std::collections::{HashMap, HashSet};
 use std::time::{Duration, Instant};
 
 use batsat::{Callbacks, Lit, SolverInterface, lbool};
-use trc_netlist::ir::{Compare, InputId, InputKind, Membership, Netlist, Node, NodeId};
+use trc_ir::{Compare, InputId, InputKind, Membership, Netlist, Node, NodeId};
 
 /// How much solver work one analysis may spend.
 #[derive(Debug, Clone, Copy, PartialEq)]

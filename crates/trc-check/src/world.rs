@@ -4,8 +4,8 @@
 use std::collections::HashMap;
 
 use trc_diagnostics::{Diagnostic, Span, nearest_names, quote_list};
-use trc_netlist::Netlist;
-use trc_netlist::ir::InputKind;
+use trc_ir::InputKind;
+use trc_ir::Netlist;
 use trc_runner::{Kind, World};
 use trc_syntax::ast::*;
 

@@ -17,7 +17,7 @@ fn main() {
     println!("| ---: | ---: | ---: | ---: | ---: | ---: |");
     for n in [6, 10, 100, 1_000, 10_000] {
         let netlist =
-            trc_netlist::compile(&chain_program(n), None).expect("generated program compiles");
+            trc_lower::compile(&chain_program(n), None).expect("generated program compiles");
         let s = stats(&netlist);
         println!(
             "| {n} | {} | {} | {} | {} | {:.1} |",
@@ -31,7 +31,7 @@ fn main() {
 
     let text = chain_program(10_000);
     let start = Instant::now();
-    let netlist = trc_netlist::compile(&text, None).expect("compiles");
+    let netlist = trc_lower::compile(&text, None).expect("compiles");
     let compiled = start.elapsed();
     let mut best = f64::INFINITY;
     let mut bytes = 0;
@@ -48,7 +48,7 @@ fn main() {
         bytes as f64 / 1e6
     );
     // The naive form of 10 000 rules would have 50 million edges; time 1 000.
-    let netlist = trc_netlist::compile(&chain_program(1_000), None).expect("compiles");
+    let netlist = trc_lower::compile(&chain_program(1_000), None).expect("compiles");
     let start = Instant::now();
     let out = dot(&netlist, Form::Naive);
     eprintln!(

@@ -13,8 +13,8 @@
 
 use std::fmt::Write;
 
-use trc_netlist::Netlist;
-use trc_netlist::ir::{Compare, Instance, Membership, Node, NodeId};
+use trc_ir::Netlist;
+use trc_ir::{Compare, Instance, Membership, Node, NodeId};
 
 use crate::{Form, condition_nodes};
 

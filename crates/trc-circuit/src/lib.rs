@@ -25,8 +25,8 @@ mod stats;
 pub use dot::dot;
 pub use stats::{FormStats, Stats, stats};
 
-use trc_netlist::Netlist;
-use trc_netlist::ir::{Node, NodeId};
+use trc_ir::Netlist;
+use trc_ir::{Node, NodeId};
 
 /// Which circuit to draw.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -2,7 +2,7 @@
 //! `docs/circuits.md` and repeated on each field.
 
 use serde::Serialize;
-use trc_netlist::Netlist;
+use trc_ir::Netlist;
 
 use crate::{condition_nodes, gate_fan_in, is_gate};
 

@@ -50,7 +50,7 @@ fn graphviz_renders_every_program_in_both_forms() {
     }
     for path in programs() {
         let text = std::fs::read_to_string(&path).expect("readable program");
-        let netlist = trc_netlist::compile(&text, None).expect("compiles");
+        let netlist = trc_lower::compile(&text, None).expect("compiles");
         for form in [Form::Eisa, Form::Naive] {
             let mut child = Command::new("dot")
                 .arg("-Tsvg")

@@ -4,8 +4,7 @@
 use trc_circuit::{Form, FormStats, chain_program, dot, stats};
 
 fn sizes(n: usize) -> (FormStats, FormStats) {
-    let netlist =
-        trc_netlist::compile(&chain_program(n), None).expect("generated program compiles");
+    let netlist = trc_lower::compile(&chain_program(n), None).expect("generated program compiles");
     let s = stats(&netlist);
     assert_eq!(s.rules, n);
     assert_eq!(s.condition_gates, 0, "each rule reads one percept");
@@ -51,14 +50,14 @@ fn naive_wires_have_constant_second_differences_eisa_constant_first() {
 
 #[test]
 fn ten_thousand_rules_render_to_dot() {
-    let netlist = trc_netlist::compile(&chain_program(10_000), None).expect("compiles");
+    let netlist = trc_lower::compile(&chain_program(10_000), None).expect("compiles");
     let text = dot(&netlist, Form::Eisa);
     assert!(text.starts_with("digraph"));
     assert!(text.contains("b9999 [shape=record"));
     assert!(text.contains("b9998:q:s -> b9999:e:n"));
     // The naive form of 10 000 rules has 50 million wires; a smaller chain
     // checks that it scales too.
-    let netlist = trc_netlist::compile(&chain_program(1_000), None).expect("compiles");
+    let netlist = trc_lower::compile(&chain_program(1_000), None).expect("compiles");
     let naive = dot(&netlist, Form::Naive);
     assert!(naive.contains("not998 -> and999;"));
 }

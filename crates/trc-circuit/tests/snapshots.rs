@@ -10,7 +10,7 @@ use trc_circuit::{Form, dot, stats};
 
 fn check(dir: &str, path: &Path) {
     let text = std::fs::read_to_string(path).expect("readable program");
-    let netlist = trc_netlist::compile(&text, None)
+    let netlist = trc_lower::compile(&text, None)
         .unwrap_or_else(|d| panic!("{} does not compile: {d:?}", path.display()));
     let stem = path
         .file_stem()
@@ -42,8 +42,8 @@ fn output_is_deterministic() {
     )
     .expect("fixture");
     for form in [Form::Eisa, Form::Naive] {
-        let a = dot(&trc_netlist::compile(&text, None).expect("compiles"), form);
-        let b = dot(&trc_netlist::compile(&text, None).expect("compiles"), form);
+        let a = dot(&trc_lower::compile(&text, None).expect("compiles"), form);
+        let b = dot(&trc_lower::compile(&text, None).expect("compiles"), form);
         assert_eq!(a, b);
     }
 }

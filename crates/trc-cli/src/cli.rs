@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use trc_netlist::{Blend, EvalOptions, Mode, TNorm};
+use trc_eval::{Blend, EvalOptions, Mode, TNorm};
 
 use crate::CmdResult;
 

@@ -1,6 +1,6 @@
 //! `trc bench`: how fast one engine ticks the program, on pseudo-random
 //! frames generated before timing (a ring of up to 256 frames from a fixed
-//! seed, see `trc_netlist::frames::ring_len`), so engines can be compared side
+//! seed, see `trc_baselines::frames::ring_len`), so engines can be compared side
 //! by side.
 
 use std::hint::black_box;
@@ -9,8 +9,10 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::{Args, ValueEnum};
-use trc_netlist::interp::{Interpreter, NaiveCircuit, Tree};
-use trc_netlist::{EvalOptions, FastEvaluator, Mode, Netlist, frames};
+use trc_baselines::frames;
+use trc_baselines::interp::{Interpreter, NaiveCircuit, Tree};
+use trc_eval::{EvalOptions, FastEvaluator, Mode};
+use trc_ir::Netlist;
 
 use crate::cli::EvalArgs;
 use crate::program::{

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use trc_check::Budget;
 use trc_diagnostics::{Diagnostic, Severity};
-use trc_netlist::Netlist;
+use trc_ir::Netlist;
 
 use crate::cli::CheckArgs;
 use crate::program::{is_netlist, parse_source, read_text, resolve_and_lower, stderr_failed};
@@ -16,7 +16,7 @@ use crate::{CmdResult, Failure};
 /// lints and the logic checks under crisp threshold `cut` within `budget`,
 /// in source order.
 pub fn warnings(
-    program: &trc_netlist::resolve::Program<'_>,
+    program: &trc_lower::resolve::Program<'_>,
     netlist: &Netlist,
     cut: f64,
     budget: Budget,
@@ -34,7 +34,7 @@ pub const LOGIC_CHECKS_IN_COMPILE: usize = 1_000;
 
 /// The warnings `trc compile` and `trc run` print.
 pub fn compile_warnings(
-    program: &trc_netlist::resolve::Program<'_>,
+    program: &trc_lower::resolve::Program<'_>,
     netlist: &Netlist,
     cut: f64,
 ) -> Vec<Diagnostic> {

@@ -6,9 +6,9 @@ use std::io::{BufRead, Read, Write};
 use std::process::ExitCode;
 
 use serde_json::{Map, Value};
-use trc_netlist::ir::Netlist;
-use trc_netlist::json_frame::{self, MAX_LINE_BYTES};
-use trc_netlist::{EvalOptions, FastEvaluator};
+use trc_cli::json_frame::{self, MAX_LINE_BYTES};
+use trc_eval::{EvalOptions, FastEvaluator};
+use trc_ir::Netlist;
 
 use crate::cli::EvalCmdArgs;
 use crate::program::{ignore_broken_pipe, load};

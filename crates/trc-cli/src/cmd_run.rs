@@ -72,7 +72,7 @@ pub fn run(args: &RunArgs) -> CmdResult {
 /// program's source; `None` for a netlist file (no source to point into).
 fn located_binding_errors(
     args: &RunArgs,
-    netlist: &trc_netlist::Netlist,
+    netlist: &trc_ir::Netlist,
     world: &Botworld,
 ) -> Option<Failure> {
     let text = read_text(&args.program).ok()?;

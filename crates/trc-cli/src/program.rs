@@ -6,7 +6,7 @@ use std::os::unix::fs::{MetadataExt, PermissionsExt};
 use std::path::{Path, PathBuf};
 
 use trc_diagnostics::{Diagnostic, offset_of};
-use trc_netlist::Netlist;
+use trc_ir::Netlist;
 
 use crate::Failure;
 
@@ -65,7 +65,7 @@ pub fn load_text(path: &Path, text: &str, entry: Option<&str>) -> Result<Netlist
         }
         return Ok(netlist);
     }
-    trc_netlist::compile(text, entry).map_err(|diags| Failure::located(name, text, diags))
+    trc_lower::compile(text, entry).map_err(|diags| Failure::located(name, text, diags))
 }
 
 /// Parses `.tr` source, with a located failure.
@@ -80,11 +80,11 @@ pub fn resolve_and_lower<'a>(
     text: &str,
     file: &'a trc_syntax::File,
     entry: Option<&str>,
-) -> Result<(trc_netlist::resolve::Program<'a>, Netlist), Failure> {
+) -> Result<(trc_lower::resolve::Program<'a>, Netlist), Failure> {
     let program =
-        trc_netlist::resolve::resolve(file, entry).map_err(|d| Failure::located(name, text, d))?;
+        trc_lower::resolve::resolve(file, entry).map_err(|d| Failure::located(name, text, d))?;
     let netlist =
-        trc_netlist::lower::lower(&program, text).map_err(|d| Failure::located(name, text, d))?;
+        trc_lower::lower::lower(&program, text).map_err(|d| Failure::located(name, text, d))?;
     Ok((program, netlist))
 }
 

@@ -17,8 +17,8 @@ pub mod world;
 pub use world::{Botworld, Kind, StateValue, World, WorldChannel};
 
 use trc_diagnostics::{nearest_names, quote_list};
-use trc_netlist::ir::{InputKind, Netlist};
-use trc_netlist::{EvalOptions, FastEvaluator, Mode};
+use trc_eval::{EvalOptions, FastEvaluator, Mode};
+use trc_ir::{InputKind, Netlist};
 
 /// Why a netlist cannot run in a world.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -2,7 +2,7 @@
 //! implementation of it.
 
 use trc_botworld::{Commands, PerceptArg, PerceptKind};
-use trc_netlist::ir::ArgValue;
+use trc_ir::ArgValue;
 
 /// The kind of value a percept delivers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

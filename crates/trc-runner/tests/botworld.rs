@@ -3,13 +3,14 @@
 
 use glam::DVec2;
 use trc_botworld::World;
-use trc_netlist::{EvalOptions, Mode, Netlist};
+use trc_eval::{EvalOptions, Mode};
+use trc_ir::Netlist;
 use trc_runner::{Botworld, End, Runner, StateValue, trace};
 
 fn program(name: &str) -> Netlist {
     let path = format!("{}/../../programs/{name}", env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(path).unwrap();
-    trc_netlist::compile(&text, None).unwrap()
+    trc_lower::compile(&text, None).unwrap()
 }
 
 fn options(mode: Mode) -> EvalOptions {
@@ -265,7 +266,7 @@ fn success_and_smoothness_from_random_starts() {
 
 #[test]
 fn unknown_percept_and_action_name_the_nearest() {
-    let n = trc_netlist::compile("seq s { facing_barr -> move; true -> rotate; }", None).unwrap();
+    let n = trc_lower::compile("seq s { facing_barr -> move; true -> rotate; }", None).unwrap();
     let err = Runner::new(&n, Botworld(World::default_world()), EvalOptions::default())
         .err()
         .unwrap();
@@ -273,7 +274,7 @@ fn unknown_percept_and_action_name_the_nearest() {
         err.0.contains("`facing_barr`") && err.0.contains("`facing_bar`"),
         "{err}"
     );
-    let n = trc_netlist::compile("seq s { true -> mvoe; }", None).unwrap();
+    let n = trc_lower::compile("seq s { true -> mvoe; }", None).unwrap();
     let err = Runner::new(&n, Botworld(World::default_world()), EvalOptions::default())
         .err()
         .unwrap();
@@ -281,7 +282,7 @@ fn unknown_percept_and_action_name_the_nearest() {
         err.0.contains("`mvoe`") && err.0.contains("`move`"),
         "{err}"
     );
-    let n = trc_netlist::compile("seq s { bar_distance -> move; }", None).unwrap();
+    let n = trc_lower::compile("seq s { bar_distance -> move; }", None).unwrap();
     let err = Runner::new(&n, Botworld(World::default_world()), EvalOptions::default())
         .err()
         .unwrap();
@@ -293,7 +294,7 @@ fn release_is_shown_only_when_used() {
     let n = program("bar_grab.tr");
     let r = Runner::new(&n, Botworld(World::default_world()), EvalOptions::default()).unwrap();
     assert_eq!(r.shown_channels(), &[0, 1, 2]);
-    let n = trc_netlist::compile("seq s { is_grabbing -> release; true -> grab; }", None).unwrap();
+    let n = trc_lower::compile("seq s { is_grabbing -> release; true -> grab; }", None).unwrap();
     let r = Runner::new(&n, Botworld(World::default_world()), EvalOptions::default()).unwrap();
     assert_eq!(r.shown_channels(), &[0, 1, 2, 3]);
 }
@@ -301,7 +302,7 @@ fn release_is_shown_only_when_used() {
 /// A long run with the summary-only sink keeps nothing per tick.
 #[test]
 fn none_format_streams_only_the_summary() {
-    let n = trc_netlist::compile("seq s { false -> nil; true -> rotate; }", None).unwrap();
+    let n = trc_lower::compile("seq s { false -> nil; true -> rotate; }", None).unwrap();
     let mut r = Runner::new(&n, Botworld(World::default_world()), EvalOptions::default()).unwrap();
     let mut sink = trace::Writer::new(trace::Format::None, Vec::new());
     let s = trc_runner::run(&mut r, 100_000, &mut sink).unwrap();

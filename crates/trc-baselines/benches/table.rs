@@ -1,0 +1,332 @@
+//! `cargo bench -p trc-netlist --bench table`: every engine on every program
+//! size, measured side by side in one process, printed as the markdown table
+//! `docs/performance.md` shows. The engines of a row are timed interleaved,
+//! each figure the minimum of 7 rounds of at least 30 ms (or one tick) per
+//! engine ([`measure_all`]), on a ring of up to 256 frames
+//! (`frames::ring_len`).
+//!
+//! `TRC_BENCH_MAX_RULES` caps the sizes (default: all); the naive circuit is
+//! capped at 10 000 rules (its O(n²) gates make 100 000 take seconds per tick).
+
+mod support;
+
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use trc_baselines::frames;
+use trc_baselines::interp::{Interpreter, NaiveCircuit, Tree};
+use trc_eval::{EvalOptions, FastEvaluator, Mode, Strategy, TNorm};
+use trc_lower::resolve;
+
+const NAIVE_MAX_RULES: usize = 10_000;
+
+/// Nanoseconds per call of each `fs[k](i)`, measured *interleaved*: after
+/// a calibration, [`ROUNDS`] rounds each time every function for at least
+/// 30 ms in turn, and each figure is the minimum over the rounds. This VM's
+/// neighbours slow it down in bursts of seconds; run one after the other,
+/// a burst lands on one engine's figure and skews the ratio (two runs of
+/// the same plan once differed by 1.6×), while interleaved it lands on every
+/// engine of a round, and the minimum keeps the round it missed. The clock
+/// is read once per batch of calls that takes about a millisecond, so that
+/// reading it (tens of nanoseconds) does not inflate nanosecond ticks.
+fn measure_all(fs: &mut [&mut dyn FnMut(usize)]) -> Vec<f64> {
+    let mut i = 0;
+    let batches: Vec<u64> = fs
+        .iter_mut()
+        .map(|f| {
+            let mut batch = 1u64;
+            loop {
+                let start = Instant::now();
+                for _ in 0..batch {
+                    f(i);
+                    i += 1;
+                }
+                if start.elapsed() >= Duration::from_millis(1) || batch >= 1 << 24 {
+                    break batch;
+                }
+                batch *= 2;
+            }
+        })
+        .collect();
+    let mut best = vec![f64::INFINITY; fs.len()];
+    for _ in 0..ROUNDS {
+        for (k, f) in fs.iter_mut().enumerate() {
+            let start = Instant::now();
+            let mut n = 0u64;
+            while n == 0 || start.elapsed() < Duration::from_millis(30) {
+                for _ in 0..batches[k] {
+                    f(i);
+                    i += 1;
+                }
+                n += batches[k];
+            }
+            best[k] = best[k].min(start.elapsed().as_nanos() as f64 / n as f64);
+        }
+    }
+    best
+}
+
+const ROUNDS: usize = 7;
+
+/// One function's figure (see [`measure_all`]).
+fn measure(mut f: impl FnMut(usize)) -> f64 {
+    measure_all(&mut [&mut f])[0]
+}
+
+fn fmt_ns(ns: f64) -> String {
+    if ns >= 1e6 {
+        format!("{:.2} ms", ns / 1e6)
+    } else if ns >= 1e3 {
+        format!("{:.2} µs", ns / 1e3)
+    } else {
+        format!("{ns:.1} ns")
+    }
+}
+
+struct Row {
+    name: String,
+    gates: usize,
+    netlist: f64,
+    /// The plan `Auto` picked.
+    plan: &'static str,
+    /// `Auto`'s set-up (`FastEvaluator::new`: tables, tapes, machine code).
+    setup: f64,
+    /// `Auto` without the JIT (`Strategy::NoJit`).
+    nojit: f64,
+    interp: f64,
+    naive: Option<f64>,
+}
+
+fn engines(name: String, text: &str, rules: usize, options: EvalOptions) -> Row {
+    let file = trc_syntax::parse(text).expect("parses");
+    let program = resolve::resolve(&file, None).expect("resolves");
+    let netlist = trc_lower::lower::lower(&program, text).expect("lowers");
+    let tree = Tree::new(&program, &netlist).expect("tree");
+    let ring_len = frames::ring_len(&netlist);
+    let ring = frames::frames(&netlist, ring_len, frames::SEED);
+    let w = netlist.inputs.len();
+    let frame = |i: usize| black_box(&ring[(i % ring_len) * w..][..w]);
+    let start = Instant::now();
+    let mut fast = FastEvaluator::new(&netlist, options);
+    let setup = start.elapsed().as_nanos() as f64;
+    let plan = if fast.is_jit() {
+        "jit"
+    } else if fast.is_table() {
+        "table"
+    } else if fast.is_lazy() {
+        "lazy"
+    } else {
+        "chain"
+    };
+    let mut nojit = FastEvaluator::with_strategy(&netlist, options, Strategy::NoJit);
+    let mut interp = Interpreter::new(&tree, options);
+    let mut naive = (rules <= NAIVE_MAX_RULES).then(|| NaiveCircuit::new(&tree, options));
+    let mut run_fast = |i: usize| {
+        fast.eval(frame(i));
+        black_box(fast.commands());
+    };
+    let mut run_nojit = |i: usize| {
+        nojit.eval(frame(i));
+        black_box(nojit.commands());
+    };
+    let mut run_interp = |i: usize| {
+        interp.eval(frame(i));
+        black_box(interp.commands());
+    };
+    let mut run_naive = |i: usize| {
+        if let Some(naive) = &mut naive {
+            naive.eval(frame(i));
+            black_box(naive.commands());
+        }
+    };
+    let mut fs: Vec<&mut dyn FnMut(usize)> = vec![&mut run_fast, &mut run_nojit, &mut run_interp];
+    if rules <= NAIVE_MAX_RULES {
+        fs.push(&mut run_naive);
+    }
+    let ns = measure_all(&mut fs);
+    let (netlist_ns, nojit_ns, interp_ns) = (ns[0], ns[1], ns[2]);
+    let naive_ns = ns.get(3).copied();
+    Row {
+        name,
+        gates: netlist.gate_count(),
+        netlist: netlist_ns,
+        plan,
+        setup,
+        nojit: nojit_ns,
+        interp: interp_ns,
+        naive: naive_ns,
+    }
+}
+
+fn print_rows(title: &str, rows: &[Row]) {
+    println!("\n### {title}\n");
+    println!(
+        "| program | gates | plan | set-up | netlist | no JIT | interp | naive | interp / netlist | naive / netlist | M gate evals/s |"
+    );
+    println!("| --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
+    for r in rows {
+        let naive = r.naive.map_or("—".into(), fmt_ns);
+        let naive_ratio = r
+            .naive
+            .map_or("—".into(), |n| format!("{:.1}×", n / r.netlist));
+        println!(
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {:.1}× | {} | {:.0} |",
+            r.name,
+            r.gates,
+            r.plan,
+            fmt_ns(r.setup),
+            fmt_ns(r.netlist),
+            fmt_ns(r.nojit),
+            fmt_ns(r.interp),
+            naive,
+            r.interp / r.netlist,
+            naive_ratio,
+            r.gates as f64 / r.netlist * 1e3
+        );
+    }
+}
+
+fn compile_table(max: usize) {
+    println!("\n### Compile (parse, resolve, lower) and serialise\n");
+    println!("| rules | flat: compile | × previous size | nested: compile | RON out |");
+    println!("| ---: | ---: | ---: | ---: | ---: |");
+    let mut prev: Option<(usize, f64)> = None;
+    let mut sizes: Vec<usize> = support::SIZES
+        .iter()
+        .copied()
+        .filter(|&n| n <= max)
+        .collect();
+    if max >= 100_000 {
+        sizes.push(200_000);
+    }
+    for n in sizes {
+        let flat = support::program(n, false);
+        let nested = support::program(n, true);
+        let t_flat = measure(|_| {
+            black_box(trc_lower::compile(black_box(&flat), None).expect("compiles"));
+        });
+        let t_nested = measure(|_| {
+            black_box(trc_lower::compile(black_box(&nested), None).expect("compiles"));
+        });
+        let netlist = trc_lower::compile(&flat, None).expect("compiles");
+        let t_ron = measure(|_| {
+            black_box(netlist.to_ron());
+        });
+        let growth = prev.map_or("—".into(), |(pn, pt)| {
+            format!("{:.2}× for {}× rules", t_flat / pt, n / pn)
+        });
+        println!(
+            "| {n} | {} | {growth} | {} | {} |",
+            fmt_ns(t_flat),
+            fmt_ns(t_nested),
+            fmt_ns(t_ron)
+        );
+        prev = Some((n, t_flat));
+    }
+}
+
+fn bar_grab_table() {
+    println!("\n### bar_grab.tr against the hand-written native fn\n");
+    println!("| mode | native fn | netlist | netlist / native | interp | interp / native |");
+    println!("| --- | ---: | ---: | ---: | ---: | ---: |");
+    let text = support::BAR_GRAB;
+    let file = trc_syntax::parse(text).expect("parses");
+    let program = resolve::resolve(&file, None).expect("resolves");
+    let netlist = trc_lower::lower::lower(&program, text).expect("lowers");
+    let keys: Vec<&str> = netlist.inputs.iter().map(|i| i.key.as_str()).collect();
+    assert_eq!(
+        keys,
+        [
+            "is_grabbing",
+            "at_bar_center",
+            "facing_bar",
+            "on_bar_midline",
+            "facing_midline_zone"
+        ]
+    );
+    let channels: Vec<&str> = netlist.channels.iter().map(|c| c.key.as_str()).collect();
+    assert_eq!(channels, ["grab", "move", "rotate"]);
+    let tree = Tree::new(&program, &netlist).expect("tree");
+    let ring_len = frames::ring_len(&netlist);
+    let ring = frames::frames(&netlist, ring_len, frames::SEED);
+    let frame = |i: usize| black_box(&ring[(i % ring_len) * 5..][..5]);
+    for mode in [Mode::Crisp, Mode::Fuzzy] {
+        let options = EvalOptions {
+            mode,
+            ..EvalOptions::default()
+        };
+        // The native fn computes what the netlist computes.
+        let mut fast = FastEvaluator::new(&netlist, options);
+        for i in 0..ring_len {
+            fast.eval(frame(i));
+            let want = match mode {
+                Mode::Crisp => support::native_crisp(frame(i), 1.0),
+                Mode::Fuzzy => support::native_fuzzy_min(frame(i)),
+            };
+            assert_eq!(fast.commands(), want, "{mode:?} frame {i}");
+        }
+        let mut run_native = |i: usize| match mode {
+            Mode::Crisp => {
+                black_box(support::native_crisp(frame(i), 1.0));
+            }
+            Mode::Fuzzy => {
+                black_box(support::native_fuzzy_min(frame(i)));
+            }
+        };
+        let mut run_fast = |i: usize| {
+            fast.eval(frame(i));
+            black_box(fast.commands());
+        };
+        let mut interp = Interpreter::new(&tree, options);
+        let mut run_interp = |i: usize| {
+            interp.eval(frame(i));
+            black_box(interp.commands());
+        };
+        let ns = measure_all(&mut [&mut run_native, &mut run_fast, &mut run_interp]);
+        let (native, net, int) = (ns[0], ns[1], ns[2]);
+        println!(
+            "| {mode:?} | {} | {} | {:.1}× | {} | {:.1}× |",
+            fmt_ns(native),
+            fmt_ns(net),
+            net / native,
+            fmt_ns(int),
+            int / native
+        );
+    }
+}
+
+fn main() {
+    // `cargo bench` passes `--bench`; `cargo test --benches` would too, with
+    // no wish to wait: run only under `cargo bench`.
+    if !std::env::args().any(|a| a == "--bench") {
+        return;
+    }
+    let max: usize = std::env::var("TRC_BENCH_MAX_RULES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(100_000);
+    bar_grab_table();
+    for (mode, tnorm) in [
+        (Mode::Crisp, TNorm::Min),
+        (Mode::Fuzzy, TNorm::Min),
+        (Mode::Fuzzy, TNorm::Product),
+    ] {
+        let options = EvalOptions {
+            mode,
+            tnorm,
+            ..EvalOptions::default()
+        };
+        let mut rows = Vec::new();
+        for nested in [false, true] {
+            for &n in support::SIZES.iter().filter(|&&n| n <= max) {
+                let text = support::program(n, nested);
+                let name = format!("{} {n}", if nested { "nested" } else { "flat" });
+                rows.push(engines(name, &text, n, options));
+            }
+        }
+        let text = support::BAR_GRAB;
+        rows.insert(0, engines("bar_grab.tr".into(), text, 6, options));
+        print_rows(&format!("Ticks, {mode:?} ({tnorm:?})"), &rows);
+    }
+    compile_table(max);
+}

@@ -1,0 +1,281 @@
+//! The random program generator and frames shared by the property tests.
+
+#![allow(dead_code)]
+
+use std::collections::HashMap;
+use std::fmt::Write;
+
+use trc_baselines::naive;
+use trc_ir::InputKind;
+
+/// SplitMix64: a tiny deterministic generator driven by proptest's seed.
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+    pub fn chance(&mut self, percent: u64) -> bool {
+        self.next() % 100 < percent
+    }
+    pub fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// A number with at most two decimals in [lo, hi].
+    pub fn number(&mut self, lo: f64, hi: f64) -> f64 {
+        ((lo + self.unit() * (hi - lo)) * 100.0).round() / 100.0
+    }
+}
+
+#[derive(Clone, Copy, PartialEq)]
+pub enum Param {
+    /// Bound to a bar-like name, used as a percept argument.
+    Name,
+    /// Bound to a number in [0, 1], used as a value, threshold or constant.
+    Number,
+}
+
+pub struct Def {
+    pub name: String,
+    pub params: Vec<(String, Param)>,
+}
+
+pub struct Gen {
+    pub rng: Rng,
+    pub preds: Vec<Def>,
+    pub seqs: Vec<Def>,
+}
+
+const TRUTH: [&str; 4] = ["p", "q", "r", "s"];
+const NUMERIC: [&str; 2] = ["x", "y"];
+const NAMES: [&str; 3] = ["a", "b", "c"];
+
+impl Gen {
+    pub fn new(seed: u64) -> Self {
+        Gen {
+            rng: Rng(seed),
+            preds: Vec::new(),
+            seqs: Vec::new(),
+        }
+    }
+
+    fn params_of(&self, kind: Param, scope: &[(String, Param)]) -> Vec<String> {
+        scope
+            .iter()
+            .filter(|(_, k)| *k == kind)
+            .map(|(n, _)| n.clone())
+            .collect()
+    }
+
+    fn name_arg(&mut self, scope: &[(String, Param)]) -> String {
+        let params = self.params_of(Param::Name, scope);
+        if !params.is_empty() && self.rng.chance(60) {
+            params[self.rng.below(params.len())].clone()
+        } else {
+            NAMES[self.rng.below(NAMES.len())].to_string()
+        }
+    }
+
+    fn number_arg(&mut self, scope: &[(String, Param)], lo: f64, hi: f64) -> String {
+        let params = self.params_of(Param::Number, scope);
+        if !params.is_empty() && self.rng.chance(50) {
+            params[self.rng.below(params.len())].clone()
+        } else {
+            format!("{}", self.rng.number(lo, hi))
+        }
+    }
+
+    fn value(&mut self, scope: &[(String, Param)]) -> String {
+        let base = NUMERIC[self.rng.below(NUMERIC.len())];
+        if self.rng.chance(30) {
+            format!("{base}({})", self.name_arg(scope))
+        } else {
+            base.to_string()
+        }
+    }
+
+    fn args_for(&mut self, params: &[(String, Param)], scope: &[(String, Param)]) -> String {
+        if params.is_empty() {
+            return String::new();
+        }
+        let args: Vec<String> = params
+            .iter()
+            .map(|(_, k)| match k {
+                Param::Name => self.name_arg(scope),
+                Param::Number => self.number_arg(scope, 0.0, 1.0),
+            })
+            .collect();
+        format!("({})", args.join(", "))
+    }
+
+    /// A condition; `preds_below` limits which predicates it may call (no cycles).
+    fn cond(&mut self, depth: usize, scope: &[(String, Param)], preds_below: usize) -> String {
+        let leaf = depth == 0 || self.rng.chance(30);
+        if leaf {
+            return match self.rng.below(11) {
+                0 => "true".into(),
+                1 => "false".into(),
+                2 => format!("{}", self.rng.number(0.0, 1.0)),
+                3 => {
+                    let v = self.value(scope);
+                    match self.rng.below(4) {
+                        0 => format!("up({v}, {}, {})", -0.5, 0.5),
+                        1 => format!("down({v}, {}, {})", -1.0, 1.0),
+                        2 => format!("tri({v}, -1, 0, 1.5)"),
+                        _ => format!("trap({v}, -1.5, -0.5, 0.5, 1.5)"),
+                    }
+                }
+                4 => {
+                    let v = self.value(scope);
+                    let op = ["<", "<=", ">", ">="][self.rng.below(4)];
+                    format!("{v} {op} {}", self.number_arg(scope, -1.0, 1.0))
+                }
+                5 if preds_below > 0 => {
+                    let i = self.rng.below(preds_below);
+                    let (name, params) = (self.preds[i].name.clone(), self.preds[i].params.clone());
+                    format!("{name}{}", self.args_for(&params, scope))
+                }
+                6 => {
+                    let numbers = self.params_of(Param::Number, scope);
+                    if numbers.is_empty() {
+                        "p".into()
+                    } else {
+                        numbers[self.rng.below(numbers.len())].clone()
+                    }
+                }
+                7 | 8 => format!("{}({})", TRUTH[self.rng.below(4)], self.name_arg(scope)),
+                _ => TRUTH[self.rng.below(TRUTH.len())].to_string(),
+            };
+        }
+        let d = depth - 1;
+        match self.rng.below(6) {
+            0 => format!(
+                "{} & {}",
+                self.cond(d, scope, preds_below),
+                self.cond(d, scope, preds_below)
+            ),
+            1 => format!(
+                "{} and ({})",
+                self.cond(d, scope, preds_below),
+                self.cond(d, scope, preds_below)
+            ),
+            2 => format!(
+                "({} | {})",
+                self.cond(d, scope, preds_below),
+                self.cond(d, scope, preds_below)
+            ),
+            3 => format!("!{}", self.paren(d, scope, preds_below)),
+            4 => format!("very {}", self.paren(d, scope, preds_below)),
+            _ => format!("somewhat {}", self.paren(d, scope, preds_below)),
+        }
+    }
+
+    fn paren(&mut self, depth: usize, scope: &[(String, Param)], preds_below: usize) -> String {
+        format!("({})", self.cond(depth, scope, preds_below))
+    }
+
+    fn params(&mut self, prefix: &str) -> Vec<(String, Param)> {
+        (0..self.rng.below(3))
+            .map(|i| {
+                let kind = if self.rng.chance(50) {
+                    Param::Name
+                } else {
+                    Param::Number
+                };
+                (format!("{prefix}{i}"), kind)
+            })
+            .collect()
+    }
+
+    fn action(&mut self, seq: usize, scope: &[(String, Param)]) -> String {
+        let callable = seq + 1..self.seqs.len();
+        if !callable.is_empty() && self.rng.chance(35) {
+            let i = callable.start + self.rng.below(callable.len());
+            let (name, params) = (self.seqs[i].name.clone(), self.seqs[i].params.clone());
+            return format!("{name}{}", self.args_for(&params, scope));
+        }
+        match self.rng.below(4) {
+            0 => format!("move({})", self.number_arg(scope, -1.0, 1.0)),
+            1 => "rotate".into(),
+            2 => format!("grab({})", self.name_arg(scope)),
+            _ => format!("rotate({})", self.number_arg(scope, -1.0, 1.0)),
+        }
+    }
+
+    pub fn program(&mut self) -> String {
+        let mut text = String::new();
+        for i in 0..self.rng.below(3) {
+            let params = self.params("u");
+            let body = self.cond(2, &params, i);
+            let list: Vec<&str> = params.iter().map(|(n, _)| n.as_str()).collect();
+            let ps = if list.is_empty() {
+                String::new()
+            } else {
+                format!("({})", list.join(", "))
+            };
+            writeln!(text, "pred d{i}{ps} = {body};").unwrap();
+            self.preds.push(Def {
+                name: format!("d{i}"),
+                params,
+            });
+        }
+        let nseqs = 1 + self.rng.below(4);
+        for i in 0..nseqs {
+            let params = if i == 0 { Vec::new() } else { self.params("v") };
+            self.seqs.push(Def {
+                name: format!("s{i}"),
+                params,
+            });
+        }
+        for i in 0..nseqs {
+            let scope = self.seqs[i].params.clone();
+            let list: Vec<&str> = scope.iter().map(|(n, _)| n.as_str()).collect();
+            let ps = if list.is_empty() {
+                String::new()
+            } else {
+                format!("({})", list.join(", "))
+            };
+            let main = if i == 0 { "main " } else { "" };
+            writeln!(text, "{main}seq s{i}{ps} {{").unwrap();
+            for _ in 0..1 + self.rng.below(6) {
+                let cond = self.cond(3, &scope, self.preds.len());
+                let actions = if self.rng.chance(15) {
+                    "nil".to_string()
+                } else {
+                    let n = 1 + self.rng.below(3);
+                    (0..n)
+                        .map(|_| self.action(i, &scope))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                };
+                writeln!(text, "    {cond} -> {actions};").unwrap();
+            }
+            writeln!(text, "}}").unwrap();
+        }
+        text
+    }
+}
+
+pub fn frame(rng: &mut Rng, netlist: &trc_ir::Netlist) -> (Vec<f64>, naive::Frame) {
+    let mut values = Vec::new();
+    let mut map = HashMap::new();
+    for input in &netlist.inputs {
+        let v = match input.kind {
+            // Exact 0s and 1s, and −0.0 (a legal truth value whose sign
+            // shows in `min` ties and products).
+            InputKind::Truth if rng.chance(30) => [0.0, 1.0, -0.0][rng.below(3)],
+            InputKind::Truth => rng.unit(),
+            InputKind::Number => rng.number(-2.0, 2.0),
+        };
+        values.push(v);
+        map.insert(input.key.clone(), v);
+    }
+    (values, map)
+}

@@ -1,0 +1,549 @@
+//! Every engine computes what the reference [`Evaluator`] computes.
+//!
+//! Over the same random programs and frames as `eisa_matches_naive` (crisp,
+//! crisp with a lower cut, and fuzzy with all three T-norms, every blend):
+//! the fast evaluator with each strategy gives every rule's activation, every
+//! command and the goal equal to the reference's to the bit; the
+//! tree-walking interpreter and the naive figure-2b circuit within 1e-9
+//! (but for max-blended channels whose best contributions tie within
+//! rounding, where they may pick another rule).
+
+mod common;
+
+use common::{Gen, frame};
+use proptest::prelude::*;
+use trc_baselines::interp::{Interpreter, NaiveCircuit, Tree};
+use trc_eval::{Blend, EvalOptions, Evaluator, FastEvaluator, Mode, Strategy, TNorm};
+use trc_ir::Node;
+use trc_lower::resolve;
+
+const TOLERANCE: f64 = 1e-9;
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= TOLERANCE
+}
+
+fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
+    let mut g = Gen::new(seed);
+    let text = g.program();
+    let file =
+        trc_syntax::parse(&text).map_err(|d| TestCaseError::fail(format!("{d:?}\n{text}")))?;
+    let program =
+        resolve::resolve(&file, None).map_err(|d| TestCaseError::fail(format!("{d:?}\n{text}")))?;
+    let netlist = trc_lower::lower::lower(&program, &text)
+        .map_err(|d| TestCaseError::fail(format!("{d:?}\n{text}")))?;
+    let tree =
+        Tree::new(&program, &netlist).map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
+    let blend = [Blend::Sum, Blend::Average, Blend::Max][g.rng.below(3)];
+    let cut = if mode == Mode::Crisp && g.rng.chance(30) {
+        0.5
+    } else {
+        1.0
+    };
+    let options = EvalOptions {
+        mode,
+        tnorm,
+        blend,
+        cut,
+    };
+    let mut reference = Evaluator::new(&netlist, options);
+    let mut auto = FastEvaluator::new(&netlist, options);
+    let mut full = FastEvaluator::with_strategy(&netlist, options, Strategy::Full);
+    let mut lazy = FastEvaluator::with_strategy(&netlist, options, Strategy::Lazy);
+    let mut chain = FastEvaluator::with_strategy(&netlist, options, Strategy::Chain);
+    let mut table = FastEvaluator::with_strategy(&netlist, options, Strategy::Table);
+    let mut jit = FastEvaluator::with_strategy(&netlist, options, Strategy::Jit);
+    let mut nojit = FastEvaluator::with_strategy(&netlist, options, Strategy::NoJit);
+    let leaves = netlist
+        .nodes
+        .iter()
+        .filter(|n| matches!(n, Node::Percept(_) | Node::Member(..) | Node::Cmp(..)))
+        .count();
+    prop_assert_eq!(
+        table.is_table(),
+        mode == Mode::Crisp && leaves <= trc_eval::fast::table::MAX_LEAVES
+    );
+    prop_assert!(
+        chain.is_chained(),
+        "a compiled netlist's chains can be fused\n{}",
+        text
+    );
+    prop_assert_eq!(
+        lazy.is_lazy(),
+        mode == Mode::Crisp,
+        "a compiled netlist has the EISA shape (lazy: crisp only)\n{}",
+        text
+    );
+    prop_assert!(
+        jit.is_jit(),
+        "a compiled netlist compiles to code\n{}",
+        text
+    );
+    prop_assert_eq!(auto.is_table(), table.is_table());
+    prop_assert_eq!(auto.is_jit(), !table.is_table());
+    prop_assert_eq!(nojit.is_table(), table.is_table());
+    prop_assert_eq!(
+        nojit.is_lazy(),
+        mode == Mode::Crisp
+            && !table.is_table()
+            && netlist.gate_count() >= trc_eval::fast::AUTO_LAZY_GATES
+    );
+    let mut interp = Interpreter::new(&tree, options);
+    let mut naive = NaiveCircuit::new(&tree, options);
+    for _ in 0..4 {
+        let (values, map) = frame(&mut g.rng, &netlist);
+        reference.eval(&values);
+        for fast in [
+            &mut auto, &mut full, &mut lazy, &mut chain, &mut table, &mut jit, &mut nojit,
+        ] {
+            fast.eval(&values);
+        }
+        interp.eval(&values);
+        naive.eval(&values);
+        let ctx = || format!("({mode:?}, {tnorm:?}, {blend:?}, cut {cut})\n{text}\nframe {map:?}");
+        for (b, block) in netlist.blocks.iter().enumerate() {
+            let want = reference.activation(b as u32);
+            let got = [
+                ("fast auto", auto.activation(b as u32)),
+                ("fast full", full.activation(b as u32)),
+                ("fast lazy", lazy.activation(b as u32)),
+                ("fast chain", chain.activation(b as u32)),
+                ("fast table", table.activation(b as u32)),
+                ("fast jit", jit.activation(b as u32)),
+                ("fast nojit", nojit.activation(b as u32)),
+                ("interp", interp.activation(b as u32)),
+                ("naive", naive.activation(b as u32)),
+            ];
+            for (engine, a) in got {
+                // The fast evaluator does the reference's arithmetic in the
+                // reference's order: equal to the bit. The baselines walk
+                // trees, so they only agree within rounding.
+                let exact = engine.starts_with("fast");
+                prop_assert!(
+                    if exact {
+                        a.to_bits() == want.to_bits()
+                    } else {
+                        close(a, want)
+                    },
+                    "{}: {engine} {a} vs reference {want} {}",
+                    netlist.block_id(block),
+                    ctx()
+                );
+            }
+        }
+        let want: Vec<f64> = reference.commands().to_vec();
+        // The max blend picks the first of the most activated contributions:
+        // where two are within rounding of the best, an engine that
+        // agrees only within rounding may pick another, and the channel's
+        // command jumps. Those channels are compared for the exact engines
+        // only.
+        let tied = |c: usize| {
+            let of_c = || netlist.actions.iter().filter(|a| a.channel as usize == c);
+            let best = of_c()
+                .map(|a| reference.activation(a.block))
+                .fold(0.0, f64::max);
+            of_c()
+                .filter(|a| best > 0.0 && (reference.activation(a.block) - best).abs() <= TOLERANCE)
+                .map(|a| (reference.activation(a.block) * a.value).to_bits())
+                .collect::<std::collections::HashSet<_>>()
+                .len()
+                > 1
+        };
+        let all: [(&str, &[f64]); 9] = [
+            ("fast auto", auto.commands()),
+            ("fast full", full.commands()),
+            ("fast lazy", lazy.commands()),
+            ("fast chain", chain.commands()),
+            ("fast table", table.commands()),
+            ("fast jit", jit.commands()),
+            ("fast nojit", nojit.commands()),
+            ("interp", interp.commands()),
+            ("naive", naive.commands()),
+        ];
+        for (engine, got) in all {
+            prop_assert_eq!(got.len(), want.len());
+            let exact = engine.starts_with("fast");
+            for (c, (&x, &y)) in got.iter().zip(&want).enumerate() {
+                if !exact && blend == Blend::Max && tied(c) {
+                    continue;
+                }
+                prop_assert!(
+                    if exact {
+                        x.to_bits() == y.to_bits()
+                    } else {
+                        close(x, y)
+                    },
+                    "channel {c}: {engine} {x} vs reference {y} {}",
+                    ctx()
+                );
+            }
+        }
+        for fast in [&auto, &full, &lazy, &chain, &table, &jit, &nojit] {
+            prop_assert_eq!(
+                fast.goal().to_bits(),
+                reference.goal().to_bits(),
+                "goal {}",
+                ctx()
+            );
+            let got: Vec<(String, f64)> = fast
+                .active()
+                .map(|(b, a)| (netlist.block_id(b).to_string(), a))
+                .collect();
+            let want: Vec<(String, f64)> = reference
+                .active()
+                .map(|(b, a)| (netlist.block_id(b).to_string(), a))
+                .collect();
+            prop_assert_eq!(got.len(), want.len(), "active {}", ctx());
+            for (x, y) in got.iter().zip(&want) {
+                prop_assert!(
+                    x.0 == y.0 && x.1.to_bits() == y.1.to_bits(),
+                    "active {x:?} vs {y:?} {}",
+                    ctx()
+                );
+            }
+        }
+        let got: Vec<String> = interp
+            .active()
+            .map(|(b, _)| netlist.block_id(b).to_string())
+            .collect();
+        let want: Vec<String> = reference
+            .active()
+            .map(|(b, _)| netlist.block_id(b).to_string())
+            .collect();
+        prop_assert_eq!(got, want, "interp active {}", ctx());
+    }
+    Ok(())
+}
+
+/// A max blend where two rules tie on a channel to within rounding (found by
+/// CI): the tree-walking interpreter, exact only within rounding, may pick
+/// the other rule; the exact engines must not.
+#[test]
+fn max_blend_near_ties() {
+    check(7321329014273866060, Mode::Fuzzy, TNorm::Min).expect("agrees");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 1500, ..ProptestConfig::default() })]
+
+    #[test]
+    fn crisp(seed in any::<u64>()) {
+        check(seed, Mode::Crisp, TNorm::Min)?;
+    }
+
+    #[test]
+    fn crisp_product(seed in any::<u64>()) {
+        check(seed, Mode::Crisp, TNorm::Product)?;
+    }
+
+    #[test]
+    fn fuzzy_min(seed in any::<u64>()) {
+        check(seed, Mode::Fuzzy, TNorm::Min)?;
+    }
+
+    #[test]
+    fn fuzzy_product(seed in any::<u64>()) {
+        check(seed, Mode::Fuzzy, TNorm::Product)?;
+    }
+
+    #[test]
+    fn fuzzy_lukasiewicz(seed in any::<u64>()) {
+        check(seed, Mode::Fuzzy, TNorm::Lukasiewicz)?;
+    }
+}
+
+/// A hand-edited netlist whose blocks are not chained as lowering chains them
+/// still evaluates correctly: the lazy and chain strategies decline it.
+#[test]
+fn lazy_declines_a_netlist_of_another_shape() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../programs/bar_grab.tr"
+    ))
+    .expect("bar_grab.tr");
+    let mut netlist = trc_lower::compile(&text, None).expect("compiles");
+    // Rule 3 enabled by rule 1's quelch: skips rule 2's squelch.
+    netlist.blocks[2].enable = netlist.blocks[0].quelch;
+    let options = EvalOptions::default();
+    let mut lazy = FastEvaluator::with_strategy(&netlist, options, Strategy::Lazy);
+    assert!(!lazy.is_lazy());
+    let mut chain = FastEvaluator::with_strategy(&netlist, options, Strategy::Chain);
+    assert!(!chain.is_chained());
+    // What they fall back to computes the hand-edited circuit, as the reference does.
+    let mut reference = Evaluator::new(&netlist, options);
+    let width = netlist.inputs.len();
+    let ring = trc_baselines::frames::frames(&netlist, 64, trc_baselines::frames::SEED);
+    for frame in ring.chunks(width) {
+        reference.eval(frame);
+        for fast in [&mut lazy, &mut chain] {
+            fast.eval(frame);
+            assert_eq!(fast.commands(), reference.commands());
+            for b in 0..netlist.blocks.len() as u32 {
+                assert_eq!(fast.activation(b), reference.activation(b));
+            }
+        }
+    }
+}
+
+/// Compares `fast` with the reference on `frames` random frames: every
+/// activation, command and the goal to the bit. Returns how many frames
+/// activated a block at or after `deep` (so a test can check it reached
+/// what it means to test).
+fn matches_reference(
+    netlist: &trc_ir::Netlist,
+    options: EvalOptions,
+    fast: &mut FastEvaluator,
+    frames: usize,
+    deep: u32,
+) -> usize {
+    let mut reference = Evaluator::new(netlist, options);
+    let mut rng = common::Rng(7);
+    let mut reached = 0;
+    for f in 0..frames {
+        let (values, _) = frame(&mut rng, netlist);
+        reference.eval(&values);
+        fast.eval(&values);
+        let ctx = format!("{options:?}, frame {f}");
+        for b in 0..netlist.blocks.len() as u32 {
+            assert_eq!(
+                fast.activation(b).to_bits(),
+                reference.activation(b).to_bits(),
+                "block {b}, {ctx}"
+            );
+        }
+        let bits = |c: &[f64]| c.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(fast.commands()), bits(reference.commands()), "{ctx}");
+        assert_eq!(fast.goal().to_bits(), reference.goal().to_bits(), "{ctx}");
+        let got: Vec<String> = fast
+            .active()
+            .map(|(b, _)| netlist.block_id(b).to_string())
+            .collect();
+        let want: Vec<String> = reference
+            .active()
+            .map(|(b, _)| netlist.block_id(b).to_string())
+            .collect();
+        assert_eq!(got, want, "{ctx}");
+        reached +=
+            (deep..netlist.blocks.len() as u32).any(|b| reference.activation(b) > 0.0) as usize;
+    }
+    reached
+}
+
+fn every_option() -> Vec<EvalOptions> {
+    let mut all = Vec::new();
+    for (mode, cut) in [(Mode::Crisp, 1.0), (Mode::Crisp, 0.5), (Mode::Fuzzy, 1.0)] {
+        for tnorm in [TNorm::Min, TNorm::Product, TNorm::Lukasiewicz] {
+            for blend in [Blend::Sum, Blend::Average, Blend::Max] {
+                all.push(EvalOptions {
+                    mode,
+                    tnorm,
+                    blend,
+                    cut,
+                });
+            }
+        }
+    }
+    all
+}
+
+/// Long sequences, whose crisp code is split into groups of rules, with
+/// sub-sequences called from rules in the middle of them: the generated
+/// code agrees with the reference, and the frames reach rules many groups
+/// in.
+#[test]
+fn jit_matches_reference_on_long_sequences() {
+    let mut rng = common::Rng(11);
+    let mut text = String::from("main seq top {\n");
+    for i in 0..300 {
+        let (a, b) = (rng.below(40), rng.below(40));
+        let action = match i % 25 {
+            7 => format!("mid(x{})", rng.below(5)),
+            19 => "move(0.25), mid(x1)".to_string(),
+            _ => ["move(0.5)", "rotate(-1)", "grab", "rotate(0.25)"][i % 4].to_string(),
+        };
+        let cond = match i % 3 {
+            0 => format!("p{a} & p{b}"),
+            1 => format!(
+                "p{a} & p{b} & !(p{} | x{} > 1.5)",
+                rng.below(40),
+                rng.below(5)
+            ),
+            _ => format!("p{a} & very p{b} & up(x{}, -1, 1)", rng.below(5)),
+        };
+        text.push_str(&format!("    {cond} -> {action};\n"));
+    }
+    text.push_str("    true -> rotate;\n}\nseq mid(y) {\n");
+    for i in 0..150 {
+        let (a, b) = (rng.below(40), rng.below(40));
+        text.push_str(&format!(
+            "    p{a} & p{b} & y < 1 -> move({}), grab;\n",
+            i % 3
+        ));
+    }
+    text.push_str("    true -> nil;\n}\n");
+    let netlist = trc_lower::compile(&text, None).expect("compiles");
+    for options in every_option() {
+        let mut jit = FastEvaluator::with_strategy(&netlist, options, Strategy::Jit);
+        assert!(jit.is_jit(), "{options:?}");
+        // Block 128 is past the second group of the entry's 301 rules.
+        let reached = matches_reference(&netlist, options, &mut jit, 300, 128);
+        assert!(
+            reached >= 10,
+            "only {reached} frames reached block 128, {options:?}"
+        );
+    }
+}
+
+/// Sequences `s0` (the entry) to `s{levels-1}`, each with `rules(level)`
+/// and then `true -> s{level+1}` (the last: `true -> rotate`).
+fn nested_program(levels: usize, rules: impl Fn(usize) -> String) -> String {
+    let mut text = String::new();
+    for l in 0..levels {
+        let main = if l == 0 { "main " } else { "" };
+        let last = if l + 1 < levels {
+            format!("s{}", l + 1)
+        } else {
+            "rotate".to_string()
+        };
+        text.push_str(&format!(
+            "{main}seq s{l} {{\n{}    true -> {last};\n}}\n",
+            rules(l)
+        ));
+    }
+    text
+}
+
+/// Runs `f` on a thread with a stack of `bytes`.
+fn on_stack(bytes: usize, f: impl FnOnce() + Send) {
+    std::thread::scope(|s| {
+        std::thread::Builder::new()
+            .stack_size(bytes)
+            .spawn_scoped(s, f)
+            .expect("spawns")
+            .join()
+            .expect("the tick fits the stack");
+    });
+}
+
+/// Sub-sequences nested hundreds deep: compiled up to the depth bound (the
+/// code calls itself once per level), evaluated by the lazy walk beyond it.
+#[test]
+fn jit_handles_deep_nesting() {
+    for (levels, compiled) in [(200, true), (300, false)] {
+        let text = nested_program(levels, |l| {
+            format!("    p{} & p{} -> move;\n", l % 17, l % 5)
+        });
+        let netlist = trc_lower::compile(&text, None).expect("compiles");
+        let options = EvalOptions::default();
+        let mut jit = FastEvaluator::with_strategy(&netlist, options, Strategy::Jit);
+        assert_eq!(jit.is_jit(), compiled, "{levels} levels");
+        let deep = netlist.blocks.len() as u32 - 4;
+        let reached = matches_reference(&netlist, options, &mut jit, 200, deep);
+        assert!(
+            reached >= 10,
+            "{levels} levels: {reached} frames reached the bottom"
+        );
+        let mut auto = FastEvaluator::new(&netlist, options);
+        assert_eq!(auto.is_jit(), compiled);
+        matches_reference(&netlist, options, &mut auto, 50, 0);
+    }
+}
+
+/// The crisp code calls one function per level of nesting: sub-sequences of
+/// full 64-rule groups nested to the depth bound run on a 512 KiB stack,
+/// a quarter of a default thread's.
+#[test]
+fn jit_deep_nesting_fits_a_small_stack() {
+    let levels = 250;
+    let text = nested_program(levels, |l| {
+        (0..63)
+            .map(|r| {
+                format!(
+                    "    p{} & p{} & !p{} -> move;\n",
+                    (l + r) % 29,
+                    (l * 7 + r) % 31,
+                    r % 5
+                )
+            })
+            .collect()
+    });
+    let netlist = trc_lower::compile(&text, None).expect("compiles");
+    let options = EvalOptions::default();
+    let mut jit = FastEvaluator::with_strategy(&netlist, options, Strategy::Jit);
+    assert!(jit.is_jit());
+    // Every percept 0: no rule but each level's last fires, so every tick
+    // walks all 250 levels.
+    let zeros = vec![0.0; netlist.inputs.len()];
+    let bottom = netlist.blocks.len() as u32 - 1;
+    on_stack(512 * 1024, || {
+        jit.eval(&zeros);
+        assert_eq!(jit.activation(bottom), 1.0);
+    });
+}
+
+/// Rules with big conditions nested deep need big stack frames in generated
+/// code: whatever plan `Auto` takes for them (code within its stack budget,
+/// or an interpreted walk), a tick runs on a 384 KiB thread and computes the
+/// reference's results.
+#[test]
+fn big_frames_nested_deep_fit_a_small_stack() {
+    let text = nested_program(60, |l| {
+        // Every percept's value is live from the `|`s to the `&`s.
+        let all: Vec<String> = (0..1000).map(|i| format!("p{l}x{i}")).collect();
+        let reversed: Vec<String> = all.iter().rev().cloned().collect();
+        format!(
+            "    r{l} & ({}) & ({}) -> move;\n",
+            all.join(" | "),
+            reversed.join(" & ")
+        )
+    });
+    let netlist = trc_lower::compile(&text, None).expect("compiles");
+    for mode in [Mode::Crisp, Mode::Fuzzy] {
+        let options = EvalOptions {
+            mode,
+            ..EvalOptions::default()
+        };
+        let mut reference = Evaluator::new(&netlist, options);
+        let mut auto = FastEvaluator::new(&netlist, options);
+        let zeros = vec![0.0; netlist.inputs.len()];
+        reference.eval(&zeros);
+        on_stack(384 * 1024, || auto.eval(&zeros));
+        let bottom = netlist.blocks.len() as u32 - 1;
+        assert_eq!(reference.activation(bottom), 1.0, "{mode:?}");
+        for b in 0..netlist.blocks.len() as u32 {
+            assert_eq!(
+                auto.activation(b).to_bits(),
+                reference.activation(b).to_bits()
+            );
+        }
+        assert_eq!(auto.commands(), reference.commands());
+    }
+}
+
+/// A rule whose condition has tens of thousands of gates would be one huge
+/// function, whose compile time grows faster than its size: the JIT
+/// declines it, and `Auto` runs the interpreted plan, with the reference's
+/// results.
+#[test]
+fn huge_conditions_are_left_to_the_interpreted_plans() {
+    let terms: Vec<String> = (0..12_000)
+        .map(|i| format!("somewhat p{}", i % 3_000))
+        .collect();
+    let text = format!(
+        "main seq s {{\n    {} -> move;\n    q -> rotate;\n    true -> nil;\n}}\n",
+        terms.join(" | ")
+    );
+    let netlist = trc_lower::compile(&text, None).expect("compiles");
+    for mode in [Mode::Crisp, Mode::Fuzzy] {
+        let options = EvalOptions {
+            mode,
+            ..EvalOptions::default()
+        };
+        let mut jit = FastEvaluator::with_strategy(&netlist, options, Strategy::Jit);
+        assert!(!jit.is_jit(), "{mode:?}");
+        let mut auto = FastEvaluator::new(&netlist, options);
+        assert!(!auto.is_jit(), "{mode:?}");
+        matches_reference(&netlist, options, &mut auto, 20, 0);
+        matches_reference(&netlist, options, &mut jit, 20, 0);
+    }
+}

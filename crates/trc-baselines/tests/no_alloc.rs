@@ -1,0 +1,122 @@
+//! The fast evaluator allocates nothing per tick after set-up.
+//!
+//! A counting global allocator records every allocation; evaluating many
+//! ticks (every strategy, mode and T-norm, on nested programs) must not
+//! move the count. This file is its own test binary, so its allocator sees
+//! only this test, and it is one `#[test]` so no other test thread allocates
+//! meanwhile.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use trc_baselines::frames;
+use trc_baselines::interp::{Interpreter, Tree};
+use trc_eval::{Blend, EvalOptions, FastEvaluator, Mode, Strategy, TNorm};
+use trc_lower::resolve;
+
+struct Counting;
+
+thread_local! {
+    // Per thread: the test harness's own threads allocate while a test runs.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count() {
+    // `try_with`: the allocator is also called while thread locals are torn down.
+    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+}
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        count();
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        count();
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+const PROGRAM: &str = "
+pred near(b) = at(b) | up(dist(b), 0, 1) & !blocked;
+main seq top {
+    done -> nil;
+    near(a) & facing -> sub(a, 0.5), move;
+    somewhat p -> sub(b, 1), sub(c, 0.25);
+    very q | r -> rotate(-1);
+    true -> rotate;
+}
+seq sub(x, v) {
+    at(x) -> grab(x);
+    near(x) -> inner(x), move(v);
+    true -> rotate(v);
+}
+seq inner(y) {
+    facing & at(y) -> grab(y);
+    dist(y) < 0.5 -> move(-0.5);
+    true -> nil;
+}
+";
+
+#[test]
+fn no_allocation_per_tick() {
+    let start = allocations();
+    let file = trc_syntax::parse(PROGRAM).expect("parses");
+    let program = resolve::resolve(&file, None).expect("resolves");
+    let netlist = trc_lower::lower::lower(&program, PROGRAM).expect("lowers");
+    let tree = Tree::new(&program, &netlist).expect("tree");
+    let ring = frames::frames(&netlist, 64, frames::SEED);
+    let width = netlist.inputs.len();
+    assert!(allocations() > start, "the counting allocator sees set-up");
+    for mode in [Mode::Crisp, Mode::Fuzzy] {
+        for tnorm in [TNorm::Min, TNorm::Product, TNorm::Lukasiewicz] {
+            for blend in [Blend::Sum, Blend::Average, Blend::Max] {
+                let options = EvalOptions {
+                    mode,
+                    tnorm,
+                    blend,
+                    cut: 1.0,
+                };
+                for strategy in [
+                    Strategy::Auto,
+                    Strategy::Full,
+                    Strategy::Chain,
+                    Strategy::Lazy,
+                    Strategy::Jit,
+                    Strategy::Table,
+                    Strategy::NoJit,
+                ] {
+                    let mut fast = FastEvaluator::with_strategy(&netlist, options, strategy);
+                    let mut interp = Interpreter::new(&tree, options);
+                    let before = allocations();
+                    let mut sink = 0.0;
+                    for tick in 0..10_000 {
+                        let frame = &ring[(tick % 64) * width..][..width];
+                        fast.eval(frame);
+                        sink += fast.commands()[0] + fast.goal() + fast.activation(1);
+                        sink += fast.active().map(|(_, a)| a).sum::<f64>();
+                        interp.eval(frame);
+                        sink += interp.commands()[0];
+                    }
+                    let after = allocations();
+                    assert_eq!(
+                        after - before,
+                        0,
+                        "{mode:?} {tnorm:?} {blend:?} {strategy:?} allocated during ticks"
+                    );
+                    assert!(sink.is_finite());
+                }
+            }
+        }
+    }
+}

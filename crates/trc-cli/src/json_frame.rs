@@ -1,0 +1,209 @@
+//! Reading one JSON frame of percept values into a netlist's inputs: the
+//! input format of `trc eval`, and of any host that drives a netlist.
+
+use serde_json::{Map, Value};
+use trc_diagnostics::Diagnostic;
+
+use trc_ir::{InputKind, Netlist};
+
+/// The longest frame line accepted, in bytes, not counting its newline: a
+/// reader holds one line in memory, so without a bound a stream with no
+/// newline could exhaust it.
+pub const MAX_LINE_BYTES: usize = 16 * 1024 * 1024;
+
+/// The text of one frame line (its newline removed), or E0305 if it is not
+/// UTF-8. The error's span is the first invalid byte, as a position in
+/// `String::from_utf8_lossy(bytes)` (the text to show with it): the lossy
+/// text keeps the valid prefix byte for byte and puts U+FFFD where the
+/// invalid bytes were.
+pub fn line_text(bytes: &[u8]) -> Result<&str, Box<Diagnostic>> {
+    std::str::from_utf8(bytes).map_err(|e| {
+        let at = e.valid_up_to();
+        Box::new(
+            Diagnostic::error(match e.error_len() {
+                Some(_) => format!(
+                    "this frame is not valid UTF-8: invalid byte 0x{:02X}",
+                    bytes[at]
+                ),
+                None => {
+                    "this frame is not valid UTF-8: a character cut short at the end of the line"
+                        .to_string()
+                }
+            })
+            .with_code("E0305")
+            .with_primary(at..at + char::REPLACEMENT_CHARACTER.len_utf8(), "not UTF-8")
+            .with_help(
+                "frames are JSON, which is UTF-8 text; check the encoding of what writes them",
+            ),
+        )
+    })
+}
+
+/// E0306 for a line longer than [`MAX_LINE_BYTES`]. `shown` is the part of
+/// the line to show (its start); the span covers all of it.
+pub fn line_too_long(shown: &str) -> Box<Diagnostic> {
+    Box::new(
+        Diagnostic::error(format!(
+            "this frame line is longer than the limit of {} MiB",
+            MAX_LINE_BYTES >> 20
+        ))
+        .with_code("E0306")
+        .with_primary(0..shown.len(), "this line has no newline within the limit")
+        .with_help("write one frame per line; a frame is a small JSON object of percept values"),
+    )
+}
+
+/// Fills `values` (one per netlist input) from one frame line: a JSON
+/// object whose keys are percept keys. Truth values are numbers in [0, 1] or
+/// booleans; numbers must be finite; keys the netlist does not read are
+/// ignored. The error is located in `text`.
+pub fn read_frame(
+    netlist: &Netlist,
+    text: &str,
+    values: &mut [f64],
+) -> Result<(), Box<Diagnostic>> {
+    let frame: Map<String, Value> = match serde_json::from_str::<Value>(text) {
+        Ok(Value::Object(map)) => map,
+        Ok(_) => {
+            return Err(Box::new(
+                Diagnostic::error("a frame must be a JSON object")
+                    .with_code("E0301")
+                    .with_primary(0..text.len(), "not an object")
+                    .with_help(
+                        r#"write one object per line: {"facing_bar": 0.25, "bar_distance": 3.1}"#,
+                    ),
+            ));
+        }
+        Err(e) => {
+            // serde_json counts columns in bytes; keep the span on characters.
+            let mut at = (e.column().max(1) - 1).min(text.len());
+            while !text.is_char_boundary(at) {
+                at -= 1;
+            }
+            let end = text[at..].chars().next().map_or(at, |c| at + c.len_utf8());
+            return Err(Box::new(
+                Diagnostic::error(format!("this frame is not valid JSON: {e}"))
+                    .with_code("E0302")
+                    .with_primary(at..end, "here")
+                    .with_help(
+                        "each line must be one JSON object; NaN and infinities are not JSON",
+                    ),
+            ));
+        }
+    };
+    // Keys with arguments are also matched in canonical form, so that a
+    // frame may write `near(a, 2.0)` for the netlist's `near(a,2)`; the
+    // canonical table is built only when an exact lookup misses.
+    let mut canonical: Option<Vec<(String, &Value)>> = None;
+    for (input, slot) in netlist.inputs.iter().zip(values.iter_mut()) {
+        let found = frame.get(&input.key).or_else(|| {
+            canonical
+                .get_or_insert_with(|| {
+                    frame
+                        .iter()
+                        .filter(|(k, _)| k.contains('('))
+                        .map(|(k, v)| (canonical_key(k), v))
+                        .collect()
+                })
+                .iter()
+                .find(|(k, _)| *k == input.key)
+                .map(|(_, v)| *v)
+        });
+        let Some(value) = found else {
+            return Err(Box::new(
+                Diagnostic::error(format!(
+                    "percept `{}` is missing from this frame",
+                    input.key
+                ))
+                .with_code("E0303")
+                .with_primary(0..text.len(), "in this frame")
+                .with_help(format!(
+                    "every frame must give every percept the program reads; add \"{}\": {}",
+                    input.key,
+                    match input.kind {
+                        InputKind::Truth => "a truth value in [0, 1]",
+                        InputKind::Number => "a number",
+                    }
+                )),
+            ));
+        };
+        let v = match (value, input.kind) {
+            (Value::Bool(b), InputKind::Truth) => f64::from(u8::from(*b)),
+            (Value::Number(n), _) => n.as_f64().unwrap_or(f64::NAN),
+            _ => f64::NAN,
+        };
+        let problem = match input.kind {
+            _ if !v.is_finite() && !matches!(value, Value::Number(_)) => Some(match input.kind {
+                InputKind::Truth => "must be a number in [0, 1] or a boolean",
+                InputKind::Number => "must be a number",
+            }),
+            _ if !v.is_finite() => Some("must be finite"),
+            InputKind::Truth if !(0.0..=1.0).contains(&v) => {
+                Some("is a truth value and must lie in [0, 1]")
+            }
+            _ => None,
+        };
+        if let Some(problem) = problem {
+            return Err(Box::new(
+                Diagnostic::error(format!("percept `{}` {problem}, found {value}", input.key))
+                    .with_code("E0304")
+                    .with_primary(
+                        find_key(text, &input.key).unwrap_or(0..text.len()),
+                        "this value",
+                    )
+                    .with_help(match input.kind {
+                        InputKind::Truth => "truth values are numbers from 0 to 1, or true/false",
+                        InputKind::Number => "numeric percepts are finite numbers",
+                    }),
+            ));
+        }
+        *slot = v;
+    }
+    Ok(())
+}
+
+/// A percept key as the netlist writes it: no spaces, and numbers in the
+/// shortest form that reads back (`near(a, 2.0)` -> `near(a,2)`).
+pub fn canonical_key(k: &str) -> String {
+    let Some(open) = k.find('(') else {
+        return k.trim().to_string();
+    };
+    let name = k[..open].trim();
+    let inner = k[open + 1..].trim_end().trim_end_matches(')');
+    let args: Vec<String> = inner
+        .split(',')
+        .map(|a| {
+            let a = a.trim();
+            match a.parse::<f64>() {
+                Ok(v)
+                    if v.is_finite() && a.starts_with(|c: char| c == '-' || c.is_ascii_digit()) =>
+                {
+                    format!("{v}")
+                }
+                _ => a.to_string(),
+            }
+        })
+        .collect();
+    format!("{name}({})", args.join(","))
+}
+
+/// The span of `"key"` in a frame's text, for pointing at a bad value.
+fn find_key(text: &str, key: &str) -> Option<std::ops::Range<usize>> {
+    let quoted = format!("\"{key}\"");
+    text.find(&quoted).map(|i| i..i + quoted.len())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::canonical_key;
+
+    #[test]
+    fn keys_with_arguments_are_canonical() {
+        assert_eq!(canonical_key("near(a, 2.0)"), "near(a,2)");
+        assert_eq!(canonical_key("near( a ,2)"), "near(a,2)");
+        assert_eq!(canonical_key("near(a,0.50)"), "near(a,0.5)");
+        assert_eq!(canonical_key("facing_bar(b)"), "facing_bar(b)");
+        assert_eq!(canonical_key("is_grabbing"), "is_grabbing");
+        assert_eq!(canonical_key("f(-1.0,x2)"), "f(-1,x2)");
+    }
+}

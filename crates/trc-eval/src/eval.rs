@@ -1,0 +1,275 @@
+//! Evaluating a netlist: crisp or fuzzy, with a choice of T-norm and blending.
+//!
+//! [`Evaluator`] is the reference evaluator: one pass over the gates in
+//! topological order into a value buffer allocated once, then per-channel
+//! blending. It does no hashing or string work per tick.
+
+use trc_ir::*;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Mode {
+    /// Every truth value entering the circuit is cut to 0 or 1.
+    #[default]
+    Crisp,
+    /// Truth values pass unchanged.
+    Fuzzy,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TNorm {
+    /// min(a, b), dual max(a, b).
+    #[default]
+    Min,
+    /// a·b, dual a + b − ab.
+    Product,
+    /// max(0, a + b − 1), dual min(1, a + b).
+    Lukasiewicz,
+}
+
+/// The norms are written so that 1 and 0 are *exact* identities and
+/// annihilators in floating point (`T(a, 1) = a`, `S(a, 1) = 1`, ...), as they
+/// are mathematically. Lowering folds those identities, so without this a
+/// folded gate and an evaluated one could differ by a rounding error, which
+/// `somewhat` (√x near 0) would magnify far beyond 1e-9.
+impl TNorm {
+    #[inline]
+    pub fn and(self, a: f64, b: f64) -> f64 {
+        match self {
+            // A plain comparison, not `f64::min`, whose NaN handling costs a
+            // longer dependency chain (values are never NaN here); written
+            // as the `a < b ? a : b` that is one `minsd`.
+            TNorm::Min => {
+                if a < b {
+                    a
+                } else {
+                    b
+                }
+            }
+            TNorm::Product => a * b,
+            TNorm::Lukasiewicz => {
+                if a == 1.0 {
+                    b
+                } else if b == 1.0 {
+                    a
+                } else {
+                    let s = a + b - 1.0;
+                    if s > 0.0 { s } else { 0.0 }
+                }
+            }
+        }
+    }
+
+    #[inline]
+    pub fn or(self, a: f64, b: f64) -> f64 {
+        match self {
+            TNorm::Min => {
+                if a > b {
+                    a
+                } else {
+                    b
+                }
+            }
+            TNorm::Product => {
+                if a == 1.0 || b == 1.0 {
+                    1.0
+                } else {
+                    a + b - a * b
+                }
+            }
+            TNorm::Lukasiewicz => {
+                let s = a + b;
+                if s < 1.0 { s } else { 1.0 }
+            }
+        }
+    }
+}
+
+/// An inner gate's value (`Not`, `Very`, `Somewhat`, `And`, `Or`) from its
+/// operands' values, or `None` for a leaf: the reference arithmetic, which the
+/// fast evaluator's tables are built with too.
+#[inline]
+pub(crate) fn gate(node: &Node, tnorm: TNorm, value: impl Fn(NodeId) -> f64) -> Option<f64> {
+    Some(match *node {
+        Node::Not(a) => 1.0 - value(a),
+        Node::Very(a) => {
+            let x = value(a);
+            x * x
+        }
+        Node::Somewhat(a) => value(a).sqrt(),
+        Node::And(a, b) => tnorm.and(value(a), value(b)),
+        Node::Or(a, b) => tnorm.or(value(a), value(b)),
+        Node::Const(_) | Node::Percept(_) | Node::Member(..) | Node::Cmp(..) => return None,
+    })
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Blend {
+    /// Σ A·v, clamped to [−1, 1].
+    #[default]
+    Sum,
+    /// Σ A·v / Σ A; 0 when Σ A = 0.
+    Average,
+    /// A·v of the most activated contribution, the first in rule order on a tie.
+    Max,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EvalOptions {
+    pub mode: Mode,
+    pub tnorm: TNorm,
+    pub blend: Blend,
+    /// Crisp mode's threshold, in (0, 1]: a value ≥ cut becomes 1, else 0.
+    pub cut: f64,
+}
+
+impl Default for EvalOptions {
+    fn default() -> Self {
+        EvalOptions {
+            mode: Mode::Crisp,
+            tnorm: TNorm::Min,
+            blend: Blend::Sum,
+            cut: 1.0,
+        }
+    }
+}
+
+impl EvalOptions {
+    /// The crisp cut of a truth value entering the circuit (identity in fuzzy mode).
+    #[inline]
+    pub fn cut(&self, v: f64) -> f64 {
+        match self.mode {
+            Mode::Fuzzy => v,
+            Mode::Crisp => {
+                if v >= self.cut {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+}
+
+/// Evaluates one netlist tick after tick, reusing its buffers.
+#[derive(Debug, Clone)]
+pub struct Evaluator<'n> {
+    netlist: &'n Netlist,
+    options: EvalOptions,
+    values: Vec<f64>,
+    commands: Vec<f64>,
+    sum_a: Vec<f64>,
+    best_a: Vec<f64>,
+}
+
+impl<'n> Evaluator<'n> {
+    pub fn new(netlist: &'n Netlist, options: EvalOptions) -> Self {
+        let channels = netlist.channels.len();
+        Evaluator {
+            netlist,
+            options,
+            values: vec![0.0; netlist.nodes.len()],
+            commands: vec![0.0; channels],
+            sum_a: vec![0.0; channels],
+            best_a: vec![0.0; channels],
+        }
+    }
+
+    pub fn netlist(&self) -> &'n Netlist {
+        self.netlist
+    }
+
+    pub fn options(&self) -> EvalOptions {
+        self.options
+    }
+
+    /// Evaluates the circuit on `inputs` (one value per [`Netlist::inputs`],
+    /// already validated: truth values in [0, 1], numbers finite).
+    pub fn eval(&mut self, inputs: &[f64]) {
+        let opts = self.options;
+        let t = opts.tnorm;
+        for (i, node) in self.netlist.nodes.iter().enumerate() {
+            let v = match *node {
+                Node::Const(c) => opts.cut(c),
+                Node::Percept(p) => opts.cut(inputs[p as usize]),
+                Node::Member(p, mf) => opts.cut(mf.eval(inputs[p as usize])),
+                Node::Cmp(p, op, th) => {
+                    if op.holds(inputs[p as usize], th) {
+                        1.0
+                    } else {
+                        0.0
+                    }
+                }
+                _ => gate(node, t, |g| self.values[g as usize]).expect("an inner gate"),
+            };
+            self.values[i] = v;
+        }
+        self.blend();
+    }
+
+    fn blend(&mut self) {
+        let blend = self.options.blend;
+        self.commands.fill(0.0);
+        self.sum_a.fill(0.0);
+        // 0, not −1: an inactive rule (A = 0) never wins the max, so a
+        // channel no rule drives is +0, not the −0 of `0 · v` for v < 0.
+        self.best_a.fill(0.0);
+        for out in &self.netlist.actions {
+            let a = self.values[self.netlist.blocks[out.block as usize].activate as usize];
+            let c = out.channel as usize;
+            match blend {
+                Blend::Sum | Blend::Average => {
+                    self.commands[c] += a * out.value;
+                    self.sum_a[c] += a;
+                }
+                Blend::Max => {
+                    if a > self.best_a[c] {
+                        self.best_a[c] = a;
+                        self.commands[c] = a * out.value;
+                    }
+                }
+            }
+        }
+        match blend {
+            Blend::Sum => {
+                for c in &mut self.commands {
+                    *c = c.clamp(-1.0, 1.0);
+                }
+            }
+            Blend::Average => {
+                for (c, &s) in self.commands.iter_mut().zip(&self.sum_a) {
+                    *c = if s > 0.0 { *c / s } else { 0.0 };
+                }
+            }
+            Blend::Max => {}
+        }
+    }
+
+    /// The value of gate `node` in the last evaluation.
+    pub fn value(&self, node: NodeId) -> f64 {
+        self.values[node as usize]
+    }
+
+    /// Block `block`'s activation in the last evaluation.
+    pub fn activation(&self, block: BlockId) -> f64 {
+        self.values[self.netlist.blocks[block as usize].activate as usize]
+    }
+
+    /// Every block with activation > 0, in rule order.
+    pub fn active(&self) -> impl Iterator<Item = (&'n EisaBlock, f64)> + '_ {
+        self.netlist
+            .blocks
+            .iter()
+            .map(|b| (b, self.values[b.activate as usize]))
+            .filter(|(_, a)| *a > 0.0)
+    }
+
+    /// The blended command of each channel, in [`Netlist::channels`] order.
+    pub fn commands(&self) -> &[f64] {
+        &self.commands
+    }
+
+    /// The entry sequence's goal condition K1 (after the crisp cut).
+    pub fn goal(&self) -> f64 {
+        self.values[self.netlist.goal as usize]
+    }
+}

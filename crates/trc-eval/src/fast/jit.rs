@@ -1,0 +1,1218 @@
+//! The JIT strategy: the netlist compiled to machine code with Cranelift, so
+//! that a tick runs no interpreter at all.
+//!
+//! Why generated code: an interpreted tape pays a loop, a dispatch or a
+//! table read per gate, per rule and per channel, which is most of a small
+//! program's tick (bar_grab.tr's fuzzy tick was ≈ 550 instructions on the
+//! chain plan against ≈ 40 for the same logic written in Rust) and most of
+//! a crisp walk's cost per rule. Here every gate is one or two instructions
+//! with its operands in registers, every input index and threshold an
+//! immediate, and the crisp walk a chain of branches.
+//!
+//! - **Fuzzy**: straight-line code. Gates in index order as they are
+//!   first needed (operands first), each EISA block's `A = T(E, K)` and
+//!   `E' = T(E, !K)` carrying the enable in a register, each action's
+//!   contribution added to its channel's running sum as soon as its block's
+//!   activation is known, then the blend's finish. Everything is written to
+//!   `act` (every block) and `out` (commands, then the goal). Past
+//!   [`FUZZY_CHUNK`] blocks the code is split into functions of that many
+//!   blocks, which hand the open instances' enables and the channels' sums
+//!   on through a state buffer. Min and max are `minsd`/`maxsd`; every
+//!   other choice is an integer `cmov` on the floats' bits, never a branch.
+//! - **Crisp**: every truth value is 0 or 1, so gates are `i8` bits (`&`,
+//!   `|`, `^ 1`; `very` and `somewhat` are the identity on 0 and 1) and the
+//!   walk is code: a rule's bits, then a branch to the next rule or to its
+//!   firing, which records the block (`act[b] = 1`, `active[1 + n++] = b`)
+//!   and calls the sub-sequences it enables. Rules after the first true one
+//!   are never reached. Each instance's chain is split into functions of
+//!   [`GROUP_RULES`] rules (a group returns whether the walk goes on past
+//!   it), because register allocation is superlinear in a function's size;
+//!   so compiling is linear in the program. Within a group a gate computed
+//!   by an earlier rule (whose code dominates the later rules') is reused.
+//!   The blend runs in Rust over the recorded blocks, as for the lazy plan.
+//!
+//! Exactness: every operation is the reference's IEEE operation in the
+//! reference's order (`a < b ? a : b` for min as a compare and a select,
+//! `a + b − ab` as `(a + b) − (a·b)`, memberships as written in
+//! [`Membership::eval`], no fused multiply-add), so the results equal the
+//! reference [`Evaluator`](crate::Evaluator) to the bit; `engines_match`
+//! checks it.
+//!
+//! Safety: the generated code reads `inputs[i]` for input indices `i`
+//! checked against the netlist before compiling (`Netlist::validate`), writes `act[b]`
+//! for the netlist's blocks, `active[0]` and `active[1 + j]` (each block is
+//! recorded at most once per tick: the code has no loops), and `out[c]` for
+//! `c ≤ channels`, and in fuzzy mode `state[j]` for `j < instances + 3 ·
+//! channels` (in place of `active`). [`Jit::run`] hands it buffers of those lengths and
+//! asserts the inputs'. Crisp code calls itself as deep as sub-sequences
+//! nest, at most [`MAX_DEPTH`] frames; code whose deepest path of frames,
+//! as compiled, exceeds [`STACK_BUDGET`] is not used, and stack probes make
+//! any overflow fault on the guard page (a 250-deep walk of 64-rule groups
+//! runs on a 512 KiB stack: `engines_match`).
+
+use std::sync::Arc;
+
+use cranelift_codegen::ir::condcodes::FloatCC;
+use cranelift_codegen::ir::{
+    AbiParam, FuncRef, InstBuilder, MemFlagsData, Signature, Type, Value, types,
+};
+use cranelift_codegen::settings::{self, Configurable};
+use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
+use cranelift_jit::{JITBuilder, JITModule};
+use cranelift_module::{FuncId, Linkage, Module, default_libcall_names};
+use rustc_hash::FxHashMap;
+
+use super::lazy::threshold;
+use super::shape::Shape;
+use super::{Blender, BlockOutputs};
+use crate::eval::{Blend, EvalOptions, Mode, TNorm};
+use trc_ir::{Compare, Membership, Netlist, Node};
+
+/// `(inputs, act, active, out)`; the tick returns 0, a crisp group whether
+/// the walk goes on past it.
+type TickFn = unsafe extern "C" fn(*const f64, *mut f64, *mut u32, *mut f64) -> usize;
+
+/// The generated code, kept alive (and freed) with the module that owns it.
+struct Code {
+    module: Option<JITModule>,
+    tick: TickFn,
+}
+
+// SAFETY: after `finalize_definitions` the module is never used again but
+// to free its memory in `drop`, which takes `&mut self`; the code itself is
+// immutable and reentrant (it writes only through the pointers it is given),
+// so sharing it between threads, or moving it, is sound.
+unsafe impl Send for Code {}
+unsafe impl Sync for Code {}
+
+impl Drop for Code {
+    fn drop(&mut self) {
+        if let Some(module) = self.module.take() {
+            // SAFETY: every `Jit` holding `tick` holds this `Code` through an
+            // `Arc`, so no one can call it any more.
+            unsafe { module.free_memory() };
+        }
+    }
+}
+
+impl std::fmt::Debug for Code {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Code(..)")
+    }
+}
+
+#[derive(Debug, Clone)]
+pub(super) struct Jit {
+    code: Arc<Code>,
+    crisp: bool,
+    inputs: usize,
+    /// Activation per block (crisp: 1 for the recorded blocks, else 0).
+    pub act: Vec<f64>,
+    /// Crisp: how many blocks fired, then those blocks in block order.
+    active: Vec<u32>,
+    /// Fuzzy, between chunks: each instance's running enable, then each
+    /// channel's Σ A·v, Σ A and best A.
+    state: Vec<f64>,
+    /// Fuzzy: the commands, then (both modes) the goal.
+    out: Vec<f64>,
+}
+
+impl Jit {
+    /// Compiles the netlist, or `None` when it is not in the shape the walk
+    /// relies on, is too large for the code's offsets, or Cranelift fails
+    /// (for instance on a host it does not support).
+    pub fn new(netlist: &Netlist, shape: &Shape, options: &EvalOptions) -> Option<Jit> {
+        let crisp = options.mode == Mode::Crisp;
+        if netlist.validate().is_err() || !ordered(netlist, shape) || !fits(netlist) {
+            return None;
+        }
+        let effort = if crisp { Effort::Quick } else { Effort::Full };
+        let tick = compile(effort, |module| define(module, netlist, shape, options))?;
+        let blocks = netlist.blocks.len();
+        Some(Jit {
+            crisp,
+            inputs: netlist.inputs.len(),
+            act: vec![0.0; blocks],
+            active: vec![0; if crisp { blocks + 1 } else { 0 }],
+            state: if crisp {
+                Vec::new()
+            } else {
+                vec![0.0; netlist.instances.len() + 3 * netlist.channels.len()]
+            },
+            out: vec![0.0; netlist.channels.len() + 1],
+            code: Arc::new(tick),
+        })
+    }
+
+    #[inline]
+    pub fn run(&mut self, inputs: &[f64], outputs: &BlockOutputs, blender: &mut Blender) {
+        assert!(inputs.len() >= self.inputs, "one value per netlist input");
+        for &b in fired(&self.active) {
+            self.act[b as usize] = 0.0;
+        }
+        // SAFETY: the buffers have the lengths the code was compiled for
+        // (see the module's documentation), and `inputs` at least as many
+        // values as the netlist has inputs.
+        let third = if self.crisp {
+            self.active.as_mut_ptr()
+        } else {
+            self.state.as_mut_ptr().cast()
+        };
+        unsafe {
+            (self.code.tick)(
+                inputs.as_ptr(),
+                self.act.as_mut_ptr(),
+                third,
+                self.out.as_mut_ptr(),
+            )
+        };
+        if self.crisp {
+            blender.blend(self.fired(), &self.act, outputs);
+        }
+    }
+
+    pub fn is_crisp(&self) -> bool {
+        self.crisp
+    }
+
+    /// Crisp: the blocks that fired in the last tick, in block order.
+    pub fn fired(&self) -> &[u32] {
+        fired(&self.active)
+    }
+
+    /// Fuzzy: the blended commands of the last tick.
+    pub fn commands(&self) -> &[f64] {
+        &self.out[..self.out.len() - 1]
+    }
+
+    pub fn goal(&self) -> f64 {
+        self.out[self.out.len() - 1]
+    }
+}
+
+/// The blocks recorded in `active` (its count, then the blocks; empty in
+/// fuzzy mode).
+fn fired(active: &[u32]) -> &[u32] {
+    match active.split_first() {
+        Some((&n, rest)) => &rest[..(n as usize).min(rest.len())],
+        None => &[],
+    }
+}
+
+/// Blocks numbered depth-first (each instance's blocks ascending, a caller
+/// ending its instance's run of blocks, its callees right after it) and
+/// actions in block order: then the walk meets blocks, and each channel its
+/// contributions, in the reference's order.
+fn ordered(netlist: &Netlist, shape: &Shape) -> bool {
+    shape.depth_first() && super::chain::Chain::wants(netlist, shape).is_some()
+}
+
+/// Every offset the code uses fits its 32-bit displacement (the indices
+/// themselves are checked by [`Netlist::validate`], which the JIT requires:
+/// generated code has no bounds checks).
+fn fits(netlist: &Netlist) -> bool {
+    let max = (i32::MAX / 8) as usize;
+    netlist.inputs.len() < max
+        && netlist.blocks.len() < max
+        && netlist.instances.len() + 3 * netlist.channels.len() < max
+}
+
+/// A crisp walk's code is split into functions of at most this many rules
+/// of one instance: Cranelift's register allocator is superlinear in a
+/// function's size (one function for 10 000 rules took seconds), and a
+/// group this size compiles in well under a millisecond.
+const GROUP_RULES: usize = 64;
+
+/// Fuzzy code for more blocks than this is split into functions of this
+/// many blocks, which pass the running enables and the channels' sums
+/// through memory: one straight-line function for 10 000 rules compiled in
+/// a second and, its registers spilled all over, ticked slower than the
+/// interpreted tape.
+const FUZZY_CHUNK: usize = 128;
+
+/// A function of more gates than this (a group or chunk of rules with huge
+/// conditions) is not compiled: a function's compile time grows faster
+/// than its size (two rules of 49 000 gates each took 1.9 s), and the
+/// interpreted plans run such programs at no cost to set up.
+const MAX_FUNCTION_GATES: usize = 8_192;
+
+/// Sub-sequences nested deeper than this are not compiled (each level is one
+/// call frame of the generated code, on the ticking thread's stack).
+const MAX_DEPTH: usize = 256;
+
+/// Code that could use more of the ticking thread's stack than this, on its
+/// deepest path of calls (the frames as compiled), is not used: an eighth of
+/// the 2 MiB a Rust thread gets by default. Stack probes are on besides, so
+/// that even a frame larger than the guard page faults on it rather than
+/// writing past it.
+const STACK_BUDGET: usize = 256 * 1024;
+
+/// A crisp walk's group: rules `start..end` of instance `inst`'s chain.
+#[derive(Debug, Clone, Copy)]
+struct Group {
+    inst: u32,
+    start: u32,
+    end: u32,
+}
+
+impl Group {
+    fn rules(self, shape: &Shape) -> &[u32] {
+        &shape.blocks_of(self.inst as usize)[self.start as usize..self.end as usize]
+    }
+
+    /// The instances its rules call, in rule order.
+    fn callees(self, shape: &Shape) -> impl Iterator<Item = u32> + '_ {
+        self.rules(shape)
+            .iter()
+            .flat_map(|&b| shape.callees(b).iter().copied())
+    }
+}
+
+/// How hard Cranelift works on a module's code.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Effort {
+    /// The crisp walk's code is a rule's compares and a branch, with few
+    /// values live at once: the optimiser and the backtracking register
+    /// allocator gained nothing in ticks on the 10 000-rule bench programs
+    /// (within noise) and took three times the compile time.
+    Quick,
+    /// Fuzzy code and a table's index: optimised, bar_grab.tr's fuzzy tick
+    /// is about twice as fast, mostly by sharing constants and keeping
+    /// values in registers.
+    Full,
+}
+
+/// A module of code, with `define` declaring and defining its functions and
+/// naming the one to call.
+fn compile(effort: Effort, define: impl FnOnce(&mut JITModule) -> Option<FuncId>) -> Option<Code> {
+    let mut flags = settings::builder();
+    let (opt, allocator) = match effort {
+        Effort::Quick => ("none", "single_pass"),
+        Effort::Full => ("speed", "backtracking"),
+    };
+    flags.set("opt_level", opt).ok()?;
+    flags.set("regalloc_algorithm", allocator).ok()?;
+    let verify = if cfg!(debug_assertions) {
+        "true"
+    } else {
+        "false"
+    };
+    flags.set("enable_verifier", verify).ok()?;
+    flags.set("use_colocated_libcalls", "false").ok()?;
+    flags.set("is_pic", "false").ok()?;
+    let isa = cranelift_native::builder()
+        .ok()?
+        .finish(settings::Flags::new(flags))
+        .ok()?;
+    let mut module = JITModule::new(JITBuilder::with_isa(isa, default_libcall_names()));
+    let built = define(&mut module);
+    let Some(tick) = built.filter(|_| module.finalize_definitions().is_ok()) else {
+        // SAFETY: nothing of this module's code was handed out.
+        unsafe { module.free_memory() };
+        return None;
+    };
+    let raw = module.get_finalized_function(tick);
+    // SAFETY: the function was built with this signature (four pointers in,
+    // one pointer-sized integer out) in the host's default calling
+    // convention, which is `extern "C"`.
+    let tick = unsafe { std::mem::transmute::<*const u8, TickFn>(raw) };
+    Some(Code {
+        module: Some(module),
+        tick,
+    })
+}
+
+/// Declares and defines every function; the tick's id.
+fn define(
+    module: &mut JITModule,
+    netlist: &Netlist,
+    shape: &Shape,
+    options: &EvalOptions,
+) -> Option<FuncId> {
+    let ptr = module.target_config().pointer_type();
+    let frontend = module.target_config();
+    let sig = signature(module);
+    let crisp = options.mode == Mode::Crisp;
+    // Crisp: each instance's chain in groups, `groups[inst_groups[i]..]`.
+    let mut groups = Vec::new();
+    let mut inst_groups = Vec::with_capacity(shape.inst_ranges.len());
+    if crisp {
+        if depth(shape) > MAX_DEPTH {
+            return None;
+        }
+        for inst in 0..shape.inst_ranges.len() {
+            let first = groups.len() as u32;
+            let rules = shape.blocks_of(inst).len() as u32;
+            for start in (0..rules).step_by(GROUP_RULES) {
+                groups.push(Group {
+                    inst: inst as u32,
+                    start,
+                    end: (start + GROUP_RULES as u32).min(rules),
+                });
+            }
+            inst_groups.push((first, groups.len() as u32));
+        }
+    }
+    // Fuzzy: the blocks in chunks, when there is more than one.
+    let blocks = netlist.blocks.len() as u32;
+    let chunks: Vec<(u32, u32)> = if crisp || blocks as usize <= FUZZY_CHUNK {
+        Vec::new()
+    } else {
+        (0..blocks)
+            .step_by(FUZZY_CHUNK)
+            .map(|s| (s, (s + FUZZY_CHUNK as u32).min(blocks)))
+            .collect()
+    };
+    let tick = module.declare_function("tick", Linkage::Local, &sig).ok()?;
+    let ids: Vec<FuncId> = (0..groups.len() + chunks.len())
+        .map(|_| module.declare_anonymous_function(&sig).ok())
+        .collect::<Option<_>>()?;
+    let mut memo = Memo::new(netlist.nodes.len());
+    let mut ctx = module.make_context();
+    let mut fctx = FunctionBuilderContext::new();
+    // Each function's stack frame, in `f` order.
+    let mut frames = Vec::with_capacity(ids.len() + 1);
+    // The tick first, then each group or chunk.
+    for f in 0..=ids.len() {
+        ctx.func.signature = sig.clone();
+        let group = f.checked_sub(1).and_then(|g| groups.get(g).copied());
+        let chunk = f.checked_sub(1).and_then(|c| chunks.get(c).copied());
+        // The groups this function calls: the callees of its rules (the
+        // entry's, for the tick).
+        let mut calls = FxHashMap::default();
+        let callees: Vec<u32> = match group {
+            None if crisp => vec![shape.entry],
+            None => Vec::new(),
+            Some(g) => g.callees(shape).collect(),
+        };
+        for inst in callees {
+            let (s, e) = inst_groups[inst as usize];
+            for g in s..e {
+                calls.insert(
+                    g,
+                    module.declare_func_in_func(ids[g as usize], &mut ctx.func),
+                );
+            }
+        }
+        if f == 0 {
+            // The fuzzy tick calls every chunk (ids past the groups, of
+            // which fuzzy mode has none).
+            for c in 0..chunks.len() as u32 {
+                let id = ids[groups.len() + c as usize];
+                calls.insert(c, module.declare_func_in_func(id, &mut ctx.func));
+            }
+        }
+        let emitted = memo.emitted;
+        let b = FunctionBuilder::new(&mut ctx.func, &mut fctx);
+        let mut emit = Emit::new(b, netlist, options, ptr, &mut memo, calls, &inst_groups);
+        let ok = match (group, chunk) {
+            (Some(g), _) => emit.crisp_group(shape, g),
+            (_, Some(range)) => emit.fuzzy_chunk(shape, range),
+            _ if crisp => emit.crisp_tick(shape),
+            _ => emit.fuzzy_tick(shape, chunks.len() as u32),
+        };
+        let Emit { mut b, .. } = emit;
+        memo.forget();
+        if !ok || memo.emitted - emitted > MAX_FUNCTION_GATES {
+            return None;
+        }
+        b.seal_all_blocks();
+        b.finalize(frontend);
+        let id = if f == 0 { tick } else { ids[f - 1] };
+        module.define_function(id, &mut ctx).ok()?;
+        frames.push(frame_bytes(&ctx)?);
+        module.clear_context(&mut ctx);
+    }
+    // The deepest the code can go into the ticking thread's stack.
+    let stack = if crisp {
+        // Per instance: the most any of its groups needs, its own frame and
+        // the deepest callee of its rules. Callees before their callers.
+        let mut order = vec![shape.entry];
+        let mut i = 0;
+        while i < order.len() {
+            for &b in shape.blocks_of(order[i] as usize) {
+                order.extend_from_slice(shape.callees(b));
+            }
+            i += 1;
+        }
+        let mut need = vec![0usize; shape.inst_ranges.len()];
+        for &inst in order.iter().rev() {
+            let (s, e) = inst_groups[inst as usize];
+            need[inst as usize] = (s..e)
+                .map(|g| {
+                    let callee = groups[g as usize]
+                        .callees(shape)
+                        .map(|c| need[c as usize])
+                        .max()
+                        .unwrap_or(0);
+                    frames[1 + g as usize].saturating_add(callee)
+                })
+                .max()
+                .unwrap_or(0);
+        }
+        frames[0].saturating_add(need[shape.entry as usize])
+    } else {
+        frames[0].saturating_add(frames[1..].iter().copied().max().unwrap_or(0))
+    };
+    (stack <= STACK_BUDGET).then_some(tick)
+}
+
+/// A compiled function's stack frame: everything below the frame pointer,
+/// the saved frame pointer and the return address.
+fn frame_bytes(ctx: &cranelift_codegen::Context) -> Option<usize> {
+    let layout = ctx.compiled_code()?.buffer.frame_layout()?;
+    Some(layout.frame_to_fp_offset as usize + 16)
+}
+
+/// Every function's: four pointers in, one pointer-sized integer out.
+fn signature(module: &JITModule) -> Signature {
+    let ptr = module.target_config().pointer_type();
+    let mut sig = module.make_signature();
+    for _ in 0..4 {
+        sig.params.push(AbiParam::new(ptr));
+    }
+    sig.returns.push(AbiParam::new(ptr));
+    sig
+}
+
+/// A crisp decision table's index as code: bit `j` is leaf `leaves[j]` cut
+/// (see [`super::table`]), five compares and shifts for bar_grab.tr where
+/// the loop over the leaves cost ≈ 70 instructions a tick.
+#[derive(Debug, Clone)]
+pub(super) struct Index {
+    code: Arc<Code>,
+    inputs: usize,
+}
+
+impl Index {
+    pub fn new(netlist: &Netlist, leaves: &[u32], options: &EvalOptions) -> Option<Index> {
+        if options.mode != Mode::Crisp
+            || netlist.validate().is_err()
+            || !fits(netlist)
+            || leaves.len() >= usize::BITS as usize
+        {
+            return None;
+        }
+        let code = compile(Effort::Full, |module| {
+            let ptr = module.target_config().pointer_type();
+            let frontend = module.target_config();
+            let mut ctx = module.make_context();
+            ctx.func.signature = signature(module);
+            let mut fctx = FunctionBuilderContext::new();
+            let mut memo = Memo::new(netlist.nodes.len());
+            let b = FunctionBuilder::new(&mut ctx.func, &mut fctx);
+            let mut emit = Emit::new(
+                b,
+                netlist,
+                options,
+                ptr,
+                &mut memo,
+                FxHashMap::default(),
+                &[],
+            );
+            let mut index = emit.b.ins().iconst(ptr, 0);
+            for (j, &leaf) in leaves.iter().enumerate() {
+                let bit = emit.value(leaf)?;
+                let wide = emit.b.ins().uextend(ptr, bit);
+                let shifted = emit.b.ins().ishl_imm_u(wide, j as i64);
+                index = emit.b.ins().bor(index, shifted);
+            }
+            emit.b.ins().return_(&[index]);
+            let Emit { mut b, .. } = emit;
+            b.seal_all_blocks();
+            b.finalize(frontend);
+            let id = module
+                .declare_function("index", Linkage::Local, &ctx.func.signature)
+                .ok()?;
+            module.define_function(id, &mut ctx).ok()?;
+            Some(id)
+        })?;
+        Some(Index {
+            code: Arc::new(code),
+            inputs: netlist.inputs.len(),
+        })
+    }
+
+    #[inline(always)]
+    pub fn run(&self, inputs: &[f64]) -> usize {
+        assert!(inputs.len() >= self.inputs, "one value per netlist input");
+        let null = std::ptr::null_mut();
+        // SAFETY: the code reads only `inputs[i]` for the netlist's inputs
+        // (checked by `Netlist::validate`), of which `inputs` has at least
+        // as many.
+        unsafe { (self.code.tick)(inputs.as_ptr(), null, null.cast(), null) }
+    }
+}
+
+/// The depth of the instance tree (the entry alone: 1).
+fn depth(shape: &Shape) -> usize {
+    let mut deepest = 0;
+    let mut todo = vec![(shape.entry, 1usize)];
+    while let Some((inst, d)) = todo.pop() {
+        deepest = deepest.max(d);
+        if deepest > MAX_DEPTH {
+            break;
+        }
+        for &b in shape.blocks_of(inst as usize) {
+            todo.extend(shape.callees(b).iter().map(|&c| (c, d + 1)));
+        }
+    }
+    deepest
+}
+
+/// The gates computed in code that dominates the current position, kept
+/// across functions so that its tables are allocated once.
+struct Memo {
+    memo: Vec<Option<Value>>,
+    /// Gates in the cone being collected.
+    collecting: Vec<bool>,
+    /// Gates memoised, so that they can be forgotten when a function ends.
+    log: Vec<u32>,
+    todo: Vec<u32>,
+    cone: Vec<u32>,
+    /// Gates emitted so far, against `budget` (sharing lost between
+    /// functions could otherwise make code quadratic in a hand-made
+    /// netlist).
+    emitted: usize,
+    budget: usize,
+}
+
+impl Memo {
+    fn new(n: usize) -> Memo {
+        Memo {
+            memo: vec![None; n + 2],
+            collecting: vec![false; n],
+            log: Vec::new(),
+            todo: Vec::new(),
+            cone: Vec::new(),
+            emitted: 0,
+            budget: 4 * n + 1024,
+        }
+    }
+
+    /// Forgets every gate memoised: the next function cannot use them.
+    fn forget(&mut self) {
+        for x in self.log.drain(..) {
+            self.memo[x as usize] = None;
+        }
+    }
+}
+
+struct Emit<'a, 'f> {
+    b: FunctionBuilder<'f>,
+    nodes: &'a [Node],
+    netlist: &'a Netlist,
+    opts: EvalOptions,
+    ptr: Type,
+    /// The function's parameters: inputs, act, active, out.
+    params: [Value; 4],
+    m: &'a mut Memo,
+    /// Crisp: the group functions this one calls, by group index.
+    calls: FxHashMap<u32, FuncRef>,
+    inst_groups: &'a [(u32, u32)],
+}
+
+impl<'a, 'f> Emit<'a, 'f> {
+    fn new(
+        mut b: FunctionBuilder<'f>,
+        netlist: &'a Netlist,
+        opts: &EvalOptions,
+        ptr: Type,
+        m: &'a mut Memo,
+        calls: FxHashMap<u32, FuncRef>,
+        inst_groups: &'a [(u32, u32)],
+    ) -> Self {
+        let entry = b.create_block();
+        b.append_block_params_for_function_params(entry);
+        b.switch_to_block(entry);
+        let p = b.block_params(entry);
+        let params = [p[0], p[1], p[2], p[3]];
+        Emit {
+            b,
+            nodes: &netlist.nodes,
+            netlist,
+            opts: *opts,
+            ptr,
+            params,
+            m,
+            calls,
+            inst_groups,
+        }
+    }
+
+    fn crisp_mode(&self) -> bool {
+        self.opts.mode == Mode::Crisp
+    }
+
+    fn f64(&mut self, x: f64) -> Value {
+        self.b.ins().f64const(x)
+    }
+
+    fn bit(&mut self, on: bool) -> Value {
+        self.b.ins().iconst(types::I8, on as i64)
+    }
+
+    /// Gate `g`'s value (an `i8` bit in crisp mode, an `f64` in fuzzy), its
+    /// cone emitted first where not already computed; `None` over budget.
+    fn value(&mut self, g: u32) -> Option<Value> {
+        let n = self.nodes.len() as u32;
+        if g >= n {
+            // The virtual constants 0 and 1.
+            let one = g == n + 1;
+            return Some(if self.crisp_mode() {
+                self.bit(one)
+            } else {
+                self.f64(one as u8 as f64)
+            });
+        }
+        if let Some(v) = self.m.memo[g as usize] {
+            return Some(v);
+        }
+        // The gates of the cone not yet computed, operands before users
+        // (nodes are in topological order, so index order).
+        self.m.cone.clear();
+        self.m.todo.push(g);
+        while let Some(x) = self.m.todo.pop() {
+            if x >= n || self.m.memo[x as usize].is_some() {
+                continue;
+            }
+            if std::mem::replace(&mut self.m.collecting[x as usize], true) {
+                continue;
+            }
+            self.m.cone.push(x);
+            self.m.todo.extend(self.nodes[x as usize].operands());
+        }
+        self.m.cone.sort_unstable();
+        for &x in &self.m.cone {
+            self.m.collecting[x as usize] = false;
+        }
+        self.m.emitted += self.m.cone.len();
+        if self.m.emitted > self.m.budget {
+            return None;
+        }
+        for i in 0..self.m.cone.len() {
+            let x = self.m.cone[i];
+            let v = self.gate(x);
+            self.m.memo[x as usize] = Some(v);
+            self.m.log.push(x);
+        }
+        self.m.memo[g as usize]
+    }
+
+    fn operand(&mut self, g: u32) -> Value {
+        let n = self.nodes.len() as u32;
+        if g >= n {
+            return self.value(g).expect("a constant");
+        }
+        self.m.memo[g as usize].expect("operands come first")
+    }
+
+    fn input(&mut self, i: u32) -> Value {
+        let inputs = self.params[0];
+        self.b
+            .ins()
+            .load(types::F64, MemFlagsData::trusted(), inputs, (i * 8) as i32)
+    }
+
+    /// One gate, its operands computed.
+    fn gate(&mut self, g: u32) -> Value {
+        let crisp = self.crisp_mode();
+        let node = &self.nodes[g as usize];
+        if crisp && let Some((i, t, neg)) = threshold(node, self.opts.cut) {
+            let (x, t) = (self.input(i), self.f64(t));
+            let cc = if neg {
+                FloatCC::LessThan
+            } else {
+                FloatCC::GreaterThanOrEqual
+            };
+            return self.b.ins().fcmp(cc, x, t);
+        }
+        match *node {
+            Node::Const(c) => {
+                let c = self.opts.cut(c);
+                if crisp {
+                    self.bit(c == 1.0)
+                } else {
+                    self.f64(c)
+                }
+            }
+            Node::Percept(i) => self.input(i),
+            Node::Member(i, m) => {
+                let x = self.input(i);
+                let v = self.member(m, x);
+                if crisp {
+                    let t = self.f64(self.opts.cut);
+                    self.b.ins().fcmp(FloatCC::GreaterThanOrEqual, v, t)
+                } else {
+                    v
+                }
+            }
+            Node::Cmp(i, op, th) => {
+                let x = self.input(i);
+                let t = self.f64(th);
+                let cc = match op {
+                    Compare::Lt => FloatCC::LessThan,
+                    Compare::Le => FloatCC::LessThanOrEqual,
+                    Compare::Gt => FloatCC::GreaterThan,
+                    Compare::Ge => FloatCC::GreaterThanOrEqual,
+                };
+                let bit = self.b.ins().fcmp(cc, x, t);
+                self.select01(bit)
+            }
+            Node::Not(a) => {
+                let a = self.operand(a);
+                if crisp {
+                    self.b.ins().bxor_imm_u(a, 1)
+                } else {
+                    let one = self.f64(1.0);
+                    self.b.ins().fsub(one, a)
+                }
+            }
+            Node::Very(a) => {
+                let a = self.operand(a);
+                if crisp { a } else { self.b.ins().fmul(a, a) }
+            }
+            Node::Somewhat(a) => {
+                let a = self.operand(a);
+                if crisp { a } else { self.b.ins().sqrt(a) }
+            }
+            Node::And(a, b) => {
+                let (a, b) = (self.operand(a), self.operand(b));
+                if crisp {
+                    self.b.ins().band(a, b)
+                } else {
+                    self.and(a, b)
+                }
+            }
+            Node::Or(a, b) => {
+                let (a, b) = (self.operand(a), self.operand(b));
+                if crisp {
+                    self.b.ins().bor(a, b)
+                } else {
+                    self.or(a, b)
+                }
+            }
+        }
+    }
+
+    /// A bit as 0.0 or 1.0 (exact), without a branch.
+    fn select01(&mut self, bit: Value) -> Value {
+        let wide = self.b.ins().uextend(types::I32, bit);
+        self.b.ins().fcvt_from_uint(types::F64, wide)
+    }
+
+    /// `bit ? then : other` on floats without a branch. Cranelift lowers a
+    /// float `select` to a compare and a jump, which mispredicts on values
+    /// that flip from tick to tick (a quarter of the bench's truth inputs
+    /// are exactly 0 or 1): fuzzy code with such selects ran slower than
+    /// the interpreted tape. An integer `select` is a `cmov`.
+    fn select_f64(&mut self, bit: Value, then: Value, other: Value) -> Value {
+        let flags = MemFlagsData::new();
+        let t = self.b.ins().bitcast(types::I64, flags, then);
+        let o = self.b.ins().bitcast(types::I64, flags, other);
+        let r = self.b.ins().select(bit, t, o);
+        self.b.ins().bitcast(types::F64, flags, r)
+    }
+
+    /// `x cc y ? then : other`. `x < y ? x : y` and `x < y ? y : x` stay
+    /// float selects, which Cranelift lowers to one `minsd` or `maxsd`
+    /// (whose results are exactly those of the comparison); the rest go
+    /// through [`Self::select_f64`].
+    fn select_cmp(&mut self, cc: FloatCC, x: Value, y: Value, then: Value, other: Value) -> Value {
+        let c = self.b.ins().fcmp(cc, x, y);
+        let min_max =
+            cc == FloatCC::LessThan && ((then, other) == (x, y) || (then, other) == (y, x));
+        if min_max {
+            self.b.ins().select(c, then, other)
+        } else {
+            self.select_f64(c, then, other)
+        }
+    }
+
+    /// [`TNorm::and`], operation for operation.
+    fn and(&mut self, a: Value, b: Value) -> Value {
+        match self.opts.tnorm {
+            // One `minsd`.
+            TNorm::Min => self.select_cmp(FloatCC::LessThan, a, b, a, b),
+            TNorm::Product => self.b.ins().fmul(a, b),
+            TNorm::Lukasiewicz => {
+                let (one, zero) = (self.f64(1.0), self.f64(0.0));
+                let sum = self.b.ins().fadd(a, b);
+                let s = self.b.ins().fsub(sum, one);
+                // `s > 0 ? s : 0` as `0 < s ? s : 0`: one `maxsd`.
+                let r = self.select_cmp(FloatCC::LessThan, zero, s, s, zero);
+                let r = self.select_cmp(FloatCC::Equal, b, one, a, r);
+                self.select_cmp(FloatCC::Equal, a, one, b, r)
+            }
+        }
+    }
+
+    /// [`TNorm::or`], operation for operation.
+    fn or(&mut self, a: Value, b: Value) -> Value {
+        match self.opts.tnorm {
+            // `a > b ? a : b` written as `b < a ? a : b`, the same on every
+            // input, which Cranelift lowers to one `maxsd` instead of a
+            // compare and a branch.
+            TNorm::Min => self.select_cmp(FloatCC::LessThan, b, a, a, b),
+            TNorm::Product => {
+                let one = self.f64(1.0);
+                let sum = self.b.ins().fadd(a, b);
+                let prod = self.b.ins().fmul(a, b);
+                let r = self.b.ins().fsub(sum, prod);
+                let a1 = self.b.ins().fcmp(FloatCC::Equal, a, one);
+                let b1 = self.b.ins().fcmp(FloatCC::Equal, b, one);
+                let either = self.b.ins().bor(a1, b1);
+                self.select_f64(either, one, r)
+            }
+            TNorm::Lukasiewicz => {
+                let one = self.f64(1.0);
+                let s = self.b.ins().fadd(a, b);
+                self.select_cmp(FloatCC::LessThan, s, one, s, one)
+            }
+        }
+    }
+
+    /// [`Membership::eval`], operation for operation.
+    fn member(&mut self, m: Membership, x: Value) -> Value {
+        let one = self.f64(1.0);
+        match m {
+            Membership::Up(a, b) => self.rise(x, a, b),
+            Membership::Down(a, b) => {
+                let r = self.rise(x, a, b);
+                self.b.ins().fsub(one, r)
+            }
+            Membership::Tri(a, b, c) => {
+                let left = self.rise(x, a, b);
+                let r = self.rise(x, b, c);
+                let right = self.b.ins().fsub(one, r);
+                let bv = self.f64(b);
+                let v = self.select_cmp(FloatCC::LessThan, x, bv, left, right);
+                self.select_cmp(FloatCC::Equal, x, bv, one, v)
+            }
+            Membership::Trap(a, b, c, d) => {
+                let left = self.rise(x, a, b);
+                let r = self.rise(x, c, d);
+                let right = self.b.ins().fsub(one, r);
+                let (bv, cv) = (self.f64(b), self.f64(c));
+                let v = self.select_cmp(FloatCC::LessThan, x, bv, left, right);
+                let ge_b = self.b.ins().fcmp(FloatCC::LessThanOrEqual, bv, x);
+                let le_c = self.b.ins().fcmp(FloatCC::LessThanOrEqual, x, cv);
+                let inside = self.b.ins().band(ge_b, le_c);
+                self.select_f64(inside, one, v)
+            }
+        }
+    }
+
+    /// `x ≤ a ? 0 : x ≥ b ? 1 : (x − a) / (b − a)`.
+    fn rise(&mut self, x: Value, a: f64, b: f64) -> Value {
+        let (av, bv, width) = (self.f64(a), self.f64(b), self.f64(b - a));
+        let (zero, one) = (self.f64(0.0), self.f64(1.0));
+        let d = self.b.ins().fsub(x, av);
+        let q = self.b.ins().fdiv(d, width);
+        let v = self.select_cmp(FloatCC::GreaterThanOrEqual, x, bv, one, q);
+        self.select_cmp(FloatCC::LessThanOrEqual, x, av, zero, v)
+    }
+
+    fn store_f64(&mut self, v: Value, base: usize, index: usize) {
+        let p = self.params[base];
+        self.b
+            .ins()
+            .store(MemFlagsData::trusted(), v, p, (index * 8) as i32);
+    }
+
+    /// Fuzzy, the tick: the goal, then every block (inline, or by calling
+    /// `chunks` chunk functions in turn), then the blend's finish.
+    fn fuzzy_tick(&mut self, shape: &Shape, chunks: u32) -> bool {
+        let netlist = self.netlist;
+        let Some(goal) = self.value(netlist.goal) else {
+            return false;
+        };
+        let channels = netlist.channels.len();
+        self.store_f64(goal, 3, channels);
+        let zero = self.f64(0.0);
+        let mut accs = FxHashMap::default();
+        if chunks == 0 {
+            let all = (0, netlist.blocks.len() as u32);
+            if !self.fuzzy_blocks(shape, all, &mut accs, true) {
+                return false;
+            }
+        } else {
+            let base = netlist.instances.len();
+            for i in 0..3 * channels {
+                self.store_f64(zero, 2, base + i);
+            }
+            for c in 0..chunks {
+                let f = self.calls[&c];
+                self.b.ins().call(f, &self.params);
+            }
+        }
+        for c in 0..channels as u32 {
+            let [cmd, sum_a, _] = match accs.get(&c) {
+                Some(&acc) => acc,
+                None if chunks == 0 => [zero; 3],
+                None => self.load_acc(c),
+            };
+            let v = match self.opts.blend {
+                // f64::clamp: `x < min ? min : x`, then `x > max ? max : x`.
+                Blend::Sum => {
+                    let (lo, hi) = (self.f64(-1.0), self.f64(1.0));
+                    // `v < lo ? lo : v` is one `maxsd`; `v > hi ? hi : v`,
+                    // written `hi < v ? hi : v`, one `minsd`.
+                    let v = self.select_cmp(FloatCC::LessThan, cmd, lo, lo, cmd);
+                    self.select_cmp(FloatCC::LessThan, hi, v, hi, v)
+                }
+                Blend::Average => {
+                    let q = self.b.ins().fdiv(cmd, sum_a);
+                    self.select_cmp(FloatCC::GreaterThan, sum_a, zero, q, zero)
+                }
+                Blend::Max => cmd,
+            };
+            self.store_f64(v, 3, c as usize);
+        }
+        let none = self.b.ins().iconst(self.ptr, 0);
+        self.b.ins().return_(&[none]);
+        true
+    }
+
+    /// Fuzzy, one chunk of blocks: its enables and channel sums come from
+    /// and go back to the state buffer.
+    fn fuzzy_chunk(&mut self, shape: &Shape, range: (u32, u32)) -> bool {
+        let mut accs = FxHashMap::default();
+        if !self.fuzzy_blocks(shape, range, &mut accs, false) {
+            return false;
+        }
+        let base = self.netlist.instances.len();
+        let mut touched: Vec<(u32, [Value; 3])> = accs.into_iter().collect();
+        touched.sort_unstable_by_key(|&(c, _)| c);
+        for (c, acc) in touched {
+            for (j, v) in acc.into_iter().enumerate() {
+                self.store_f64(v, 2, base + 3 * c as usize + j);
+            }
+        }
+        let none = self.b.ins().iconst(self.ptr, 0);
+        self.b.ins().return_(&[none]);
+        true
+    }
+
+    /// Channel `c`'s Σ A·v, Σ A and best A from the state buffer.
+    fn load_acc(&mut self, c: u32) -> [Value; 3] {
+        let base = self.netlist.instances.len() + 3 * c as usize;
+        std::array::from_fn(|j| self.load_f64(2, base + j))
+    }
+
+    /// Blocks `range.0..range.1` in block order, straight-line: each
+    /// block's `A = T(E, K)` and `E' = T(E, !K)` with the enable carried in
+    /// a register, stored to `act`, and its actions added to `accs` (each
+    /// channel's sums, from the state buffer or, for `whole`, from 0). Not
+    /// `whole`: the enables of the instances still open at the end are
+    /// stored to the state buffer for the next chunk.
+    fn fuzzy_blocks(
+        &mut self,
+        shape: &Shape,
+        range: (u32, u32),
+        accs: &mut FxHashMap<u32, [Value; 3]>,
+        whole: bool,
+    ) -> bool {
+        let netlist = self.netlist;
+        // Per instance its running enable; `None` is exactly 1.
+        let mut enable: FxHashMap<u32, Option<Value>> = FxHashMap::default();
+        let mut act: FxHashMap<u32, Value> = FxHashMap::default();
+        let first = netlist.actions.partition_point(|o| o.block < range.0);
+        let mut actions = netlist.actions[first..].iter().peekable();
+        let blend = self.opts.blend;
+        for b in range.0..range.1 {
+            let inst = shape.owner[b as usize];
+            let e = if shape.blocks_of(inst as usize)[0] == b {
+                netlist.instances[inst as usize]
+                    .caller
+                    .map(|c| match act.get(&c) {
+                        Some(&a) => a,
+                        // The caller is in an earlier chunk, which stored it.
+                        None => self.load_f64(1, c as usize),
+                    })
+            } else {
+                match enable.get(&inst) {
+                    Some(&e) => e,
+                    None => Some(self.load_f64(2, inst as usize)),
+                }
+            };
+            let (Some(k), Some(nk)) = (
+                self.value(shape.k[b as usize]),
+                self.value(shape.nk[b as usize]),
+            ) else {
+                return false;
+            };
+            let zero = self.nodes.len() as u32;
+            let a = self.chain_and(e, k, shape.k[b as usize] == zero, shape.k_first[b as usize]);
+            let e = self.chain_and(
+                e,
+                nk,
+                shape.nk[b as usize] == zero,
+                shape.nk_first[b as usize],
+            );
+            enable.insert(inst, Some(e));
+            act.insert(b, a);
+            self.store_f64(a, 1, b as usize);
+            while let Some(out) = actions.next_if(|o| o.block == b) {
+                let c = out.channel;
+                let av = if out.value == 1.0 {
+                    // a · 1 = a exactly.
+                    a
+                } else {
+                    let v = self.f64(out.value);
+                    self.b.ins().fmul(a, v)
+                };
+                let [mut cmd, mut sum_a, mut best] = match accs.get(&c) {
+                    Some(&acc) => acc,
+                    None if whole => {
+                        let zero = self.f64(0.0);
+                        [zero; 3]
+                    }
+                    None => self.load_acc(c),
+                };
+                match blend {
+                    Blend::Sum | Blend::Average => {
+                        cmd = self.b.ins().fadd(cmd, av);
+                        if blend == Blend::Average {
+                            sum_a = self.b.ins().fadd(sum_a, a);
+                        }
+                    }
+                    Blend::Max => {
+                        let wins = self.b.ins().fcmp(FloatCC::GreaterThan, a, best);
+                        best = self.select_f64(wins, a, best);
+                        cmd = self.select_f64(wins, av, cmd);
+                    }
+                }
+                accs.insert(c, [cmd, sum_a, best]);
+            }
+        }
+        if !whole {
+            let mut open: Vec<(u32, Option<Value>)> = enable.into_iter().collect();
+            open.sort_unstable_by_key(|&(i, _)| i);
+            for (inst, e) in open {
+                let e = e.unwrap_or_else(|| self.f64(1.0));
+                self.store_f64(e, 2, inst as usize);
+            }
+        }
+        true
+    }
+
+    /// An Activate or Quelch, `T(e, x)` as the netlist's gate computes it:
+    /// `x` itself when the enable is the constant 1, the constant +0 when
+    /// the gate is (not `T(e, 0)`, which is −0 for `e = −0` with the
+    /// product), and the operands in the gate's order otherwise (`min` of
+    /// −0 and +0 is its second operand).
+    fn chain_and(&mut self, e: Option<Value>, x: Value, zero: bool, x_first: bool) -> Value {
+        match e {
+            None => x,
+            Some(_) if zero => self.f64(0.0),
+            Some(e) if x_first => self.and(x, e),
+            Some(e) => self.and(e, x),
+        }
+    }
+
+    fn load_f64(&mut self, base: usize, index: usize) -> Value {
+        let p = self.params[base];
+        self.b
+            .ins()
+            .load(types::F64, MemFlagsData::trusted(), p, (index * 8) as i32)
+    }
+
+    /// Crisp, the tick: the goal, then the entry's walk.
+    fn crisp_tick(&mut self, shape: &Shape) -> bool {
+        let netlist = self.netlist;
+        let Some(goal) = self.value(netlist.goal) else {
+            return false;
+        };
+        let goal = self.select01(goal);
+        self.store_f64(goal, 3, netlist.channels.len());
+        let zero = self.b.ins().iconst(types::I32, 0);
+        let active = self.params[2];
+        self.b.ins().store(MemFlagsData::trusted(), zero, active, 0);
+        self.call_instance(shape.entry);
+        let none = self.b.ins().iconst(self.ptr, 0);
+        self.b.ins().return_(&[none]);
+        true
+    }
+
+    /// Crisp, one group of an instance's rules, entered with the enable on:
+    /// returns 1 when the walk goes on past its last rule, else 0.
+    fn crisp_group(&mut self, shape: &Shape, group: Group) -> bool {
+        let nodes = self.nodes;
+        let stop = self.b.create_block();
+        for &blk in group.rules(shape) {
+            let (k, nk) = (shape.k[blk as usize], shape.nk[blk as usize]);
+            let Some(kv) = self.value(k) else {
+                return false;
+            };
+            let fire = self.b.create_block();
+            let rest = self.b.create_block();
+            // Usually !K is Not(K): fired means stop, else go on.
+            let after_fire = if nodes.get(nk as usize) == Some(&Node::Not(k)) {
+                self.b.ins().brif(kv, fire, &[], rest, &[]);
+                stop
+            } else {
+                let Some(nkv) = self.value(nk) else {
+                    return false;
+                };
+                let cont = self.b.create_block();
+                self.b.ins().brif(kv, fire, &[], cont, &[]);
+                self.b.switch_to_block(cont);
+                self.b.ins().brif(nkv, rest, &[], stop, &[]);
+                cont
+            };
+            self.b.switch_to_block(fire);
+            self.record(blk);
+            for &kid in shape.callees(blk) {
+                self.call_instance(kid);
+            }
+            self.b.ins().jump(after_fire, &[]);
+            self.b.switch_to_block(rest);
+        }
+        let on = self.b.ins().iconst(self.ptr, 1);
+        self.b.ins().return_(&[on]);
+        self.b.switch_to_block(stop);
+        let off = self.b.ins().iconst(self.ptr, 0);
+        self.b.ins().return_(&[off]);
+        true
+    }
+
+    /// Calls instance `inst`'s groups in turn while each says to go on; the
+    /// code continues after them in a new block.
+    fn call_instance(&mut self, inst: u32) {
+        let (start, end) = self.inst_groups[inst as usize];
+        let after = self.b.create_block();
+        for g in start..end {
+            let f = self.calls[&g];
+            let call = self.b.ins().call(f, &self.params);
+            let on = self.b.inst_results(call)[0];
+            if g + 1 < end {
+                let next = self.b.create_block();
+                self.b.ins().brif(on, next, &[], after, &[]);
+                self.b.switch_to_block(next);
+            } else {
+                self.b.ins().jump(after, &[]);
+            }
+        }
+        if start == end {
+            self.b.ins().jump(after, &[]);
+        }
+        self.b.switch_to_block(after);
+    }
+
+    /// `act[b] = 1`, `active[1 + active[0]++] = b`.
+    fn record(&mut self, blk: u32) {
+        let one = self.f64(1.0);
+        self.store_f64(one, 1, blk as usize);
+        let active = self.params[2];
+        let flags = MemFlagsData::trusted();
+        let n = self.b.ins().load(types::I32, flags, active, 0);
+        let wide = self.b.ins().uextend(self.ptr, n);
+        let offset = self.b.ins().ishl_imm_u(wide, 2);
+        let at = self.b.ins().iadd(active, offset);
+        let id = self.b.ins().iconst(types::I32, blk as i64);
+        self.b.ins().store(flags, id, at, 4);
+        let n1 = self.b.ins().iadd_imm_u(n, 1);
+        self.b.ins().store(flags, n1, active, 0);
+    }
+}

@@ -1,0 +1,64 @@
+//! The JIT's interface when the `jit` feature is off: neither the netlist
+//! nor the table's index can be compiled, so every plan that would run
+//! generated code falls back to the interpreted plans, as
+//! [`Strategy::NoJit`](super::Strategy::NoJit) does.
+//!
+//! The types cannot be built (each holds an [`Infallible`]), so the plans'
+//! code that matches on them compiles unchanged and is never reached.
+
+use std::convert::Infallible;
+
+use super::shape::Shape;
+use super::{Blender, BlockOutputs};
+use crate::eval::EvalOptions;
+use trc_ir::Netlist;
+
+#[derive(Debug, Clone)]
+pub(super) struct Jit {
+    /// Present because the plans read it; never built.
+    pub act: Vec<f64>,
+    never: Infallible,
+}
+
+impl Jit {
+    /// Always `None`: there is no code generator in this build.
+    pub fn new(_: &Netlist, _: &Shape, _: &EvalOptions) -> Option<Jit> {
+        None
+    }
+
+    pub fn run(&mut self, _: &[f64], _: &BlockOutputs, _: &mut Blender) {
+        match self.never {}
+    }
+
+    pub fn is_crisp(&self) -> bool {
+        match self.never {}
+    }
+
+    pub fn fired(&self) -> &[u32] {
+        match self.never {}
+    }
+
+    pub fn commands(&self) -> &[f64] {
+        match self.never {}
+    }
+
+    pub fn goal(&self) -> f64 {
+        match self.never {}
+    }
+}
+
+#[derive(Debug, Clone)]
+pub(super) struct Index {
+    never: Infallible,
+}
+
+impl Index {
+    /// Always `None`: the table finds its entry with interpreted compares.
+    pub fn new(_: &Netlist, _: &[u32], _: &EvalOptions) -> Option<Index> {
+        None
+    }
+
+    pub fn run(&self, _: &[f64]) -> usize {
+        match self.never {}
+    }
+}

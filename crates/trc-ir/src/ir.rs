@@ -1,0 +1,658 @@
+//! The flat EISA netlist: what a T-R program compiles to.
+//!
+//! A netlist is a list of gates ([`Node`]) in topological order (every
+//! operand index is smaller than the gate's own), the percept inputs that feed
+//! it, one [`EisaBlock`] per rule of every sub-sequence instance, and the
+//! action outputs that connect blocks' activations to channels. It knows no
+//! world and no syntax: a netlist file is self-contained and can be evaluated
+//! by any host. See `docs/netlist.md` for the format with a worked example.
+
+use serde::{Deserialize, Serialize};
+
+/// Index of a gate in [`Netlist::nodes`].
+pub type NodeId = u32;
+/// Index of an input in [`Netlist::inputs`].
+pub type InputId = u32;
+/// Index of a block in [`Netlist::blocks`].
+pub type BlockId = u32;
+/// Index of a channel in [`Netlist::channels`].
+pub type ChannelId = u32;
+
+/// The format tag written at the top of every netlist file.
+pub const FORMAT: &str = "trc-netlist";
+/// Bumped whenever the layout changes incompatibly. Version 2 stores each
+/// block's local id (`SEQ.N`) instead of its full path, and drops
+/// `Instance::prefix`: the full ids of a deep chain of sub-sequences grew
+/// quadratically with its depth.
+pub const VERSION: u32 = 2;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Netlist {
+    pub format: String,
+    pub version: u32,
+    /// The entry sequence's name.
+    pub entry: String,
+    /// Percepts the circuit reads, keyed as `trc eval` keys them: `facing_bar(a)`.
+    pub inputs: Vec<Input>,
+    /// Gates in topological order.
+    pub nodes: Vec<Node>,
+    /// One per call site of a sequence, the entry first, in depth-first order.
+    pub instances: Vec<Instance>,
+    /// One per rule of every instance, in depth-first rule order.
+    pub blocks: Vec<EisaBlock>,
+    /// Primitive action channels, in order of first use.
+    pub channels: Vec<Channel>,
+    /// Which block drives which channel with which value, in rule order.
+    pub actions: Vec<ActionOutput>,
+    /// The entry sequence's first condition (Nilsson's goal, K1).
+    pub goal: NodeId,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum InputKind {
+    /// A truth value in [0, 1]; cut in crisp mode.
+    Truth,
+    /// Any finite number, read by membership functions and comparisons.
+    Number,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Input {
+    /// Name and arguments after parameter substitution, without spaces.
+    pub key: String,
+    pub name: String,
+    pub args: Vec<ArgValue>,
+    pub kind: InputKind,
+}
+
+/// A literal argument after substitution.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum ArgValue {
+    Number(f64),
+    Name(String),
+}
+
+impl std::fmt::Display for ArgValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ArgValue::Number(v) => write!(f, "{v}"),
+            ArgValue::Name(n) => f.write_str(n),
+        }
+    }
+}
+
+/// `name` or `name(a,b)`: how percepts and channels are keyed.
+pub fn key(name: &str, args: &[ArgValue]) -> String {
+    if args.is_empty() {
+        return name.to_string();
+    }
+    let parts: Vec<String> = args.iter().map(ToString::to_string).collect();
+    format!("{name}({})", parts.join(","))
+}
+
+/// A membership function with its breakpoints (non-decreasing).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Membership {
+    Up(f64, f64),
+    Down(f64, f64),
+    Tri(f64, f64, f64),
+    Trap(f64, f64, f64, f64),
+}
+
+impl Membership {
+    /// The breakpoints, in order, padded with zeros, and how many there are.
+    pub fn breakpoints(self) -> ([f64; 4], usize) {
+        match self {
+            Membership::Up(a, b) | Membership::Down(a, b) => ([a, b, 0.0, 0.0], 2),
+            Membership::Tri(a, b, c) => ([a, b, c, 0.0], 3),
+            Membership::Trap(a, b, c, d) => ([a, b, c, d], 4),
+        }
+    }
+
+    /// Two neighbouring breakpoints whose difference overflows to infinity,
+    /// if any. [`Self::eval`] divides by these differences: with one
+    /// infinite, `(x - a) / (b - a)` can be ∞/∞, NaN. With all of them
+    /// finite, `0 <= x - a <= b - a` holds after rounding too, so every
+    /// degree is in [0, 1].
+    pub fn too_far_apart(self) -> Option<(f64, f64)> {
+        let (p, n) = self.breakpoints();
+        p[..n]
+            .windows(2)
+            .find(|w| (w[1] - w[0]).is_infinite())
+            .map(|w| (w[0], w[1]))
+    }
+
+    /// The degree of membership of `x`, in [0, 1].
+    #[inline]
+    pub fn eval(self, x: f64) -> f64 {
+        fn rise(x: f64, a: f64, b: f64) -> f64 {
+            if x <= a {
+                0.0
+            } else if x >= b {
+                1.0
+            } else {
+                (x - a) / (b - a)
+            }
+        }
+        match self {
+            Membership::Up(a, b) => rise(x, a, b),
+            Membership::Down(a, b) => 1.0 - rise(x, a, b),
+            Membership::Tri(a, b, c) => {
+                if x == b {
+                    1.0
+                } else if x < b {
+                    rise(x, a, b)
+                } else {
+                    1.0 - rise(x, b, c)
+                }
+            }
+            Membership::Trap(a, b, c, d) => {
+                if (b..=c).contains(&x) {
+                    1.0
+                } else if x < b {
+                    rise(x, a, b)
+                } else {
+                    1.0 - rise(x, c, d)
+                }
+            }
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Compare {
+    Lt,
+    Le,
+    Gt,
+    Ge,
+}
+
+impl Compare {
+    pub fn holds(self, a: f64, b: f64) -> bool {
+        match self {
+            Compare::Lt => a < b,
+            Compare::Le => a <= b,
+            Compare::Gt => a > b,
+            Compare::Ge => a >= b,
+        }
+    }
+}
+
+/// One gate. Leaves (`Const`, `Percept`, `Member`) are the truth values
+/// "entering the circuit" that crisp mode cuts; `Cmp` is already 0 or 1.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Node {
+    /// A fuzzy constant strictly between 0 and 1, or 0/1 when nothing folds it.
+    Const(f64),
+    /// A truth percept.
+    Percept(InputId),
+    /// A membership function of a numeric percept.
+    Member(InputId, Membership),
+    /// A comparison of a numeric percept with a threshold.
+    Cmp(InputId, Compare, f64),
+    /// Zadeh negation, 1 − x.
+    Not(NodeId),
+    /// `very x` = x².
+    Very(NodeId),
+    /// `somewhat x` = √x.
+    Somewhat(NodeId),
+    /// The T-norm of two gates.
+    And(NodeId, NodeId),
+    /// The S-norm of two gates.
+    Or(NodeId, NodeId),
+}
+
+impl Node {
+    /// The gates this one reads.
+    pub fn operands(&self) -> impl Iterator<Item = NodeId> {
+        let (a, b) = match *self {
+            Node::Not(a) | Node::Very(a) | Node::Somewhat(a) => (Some(a), None),
+            Node::And(a, b) | Node::Or(a, b) => (Some(a), Some(b)),
+            Node::Const(_) | Node::Percept(_) | Node::Member(..) | Node::Cmp(..) => (None, None),
+        };
+        a.into_iter().chain(b)
+    }
+
+    fn input(&self) -> Option<InputId> {
+        match *self {
+            Node::Percept(i) | Node::Member(i, _) | Node::Cmp(i, _, _) => Some(i),
+            _ => None,
+        }
+    }
+}
+
+/// One call site of a sequence: the entry, or a sub-sequence under a rule.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Instance {
+    pub seq: String,
+    /// The arguments bound to the sequence's parameters.
+    pub args: Vec<ArgValue>,
+    /// The block whose activation enables this instance; `None` for the entry.
+    pub caller: Option<BlockId>,
+    /// `Enable_1`: the caller's activation, or the constant 1.
+    pub enable: NodeId,
+    /// Its blocks, one per rule, in rule order.
+    pub blocks: Vec<BlockId>,
+}
+
+/// One rule as an EISA block: Enable, Input -> Quelch, Activate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EisaBlock {
+    /// The rule's id within its instance: `SEQ.N`, or `SEQ#K.N` for the K-th
+    /// call of one sequence by the same rule. The contract's id prefixes it
+    /// with the caller's id and `/`: see [`Netlist::block_id`].
+    pub id: String,
+    pub instance: u32,
+    /// The gate carrying `Enable_i` (the previous block's Quelch).
+    pub enable: NodeId,
+    /// The rule's condition K_i.
+    pub input: NodeId,
+    /// `T(Enable_i, !K_i)`, which enables the next block.
+    pub quelch: NodeId,
+    /// `T(Enable_i, K_i)`, which drives the rule's actions.
+    pub activate: NodeId,
+    /// The rule's condition and action as written, for diagrams and traces.
+    pub condition: String,
+    pub action: String,
+    /// Byte range of the rule in the source, `[start, end)`.
+    pub span: (usize, usize),
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Channel {
+    /// The primitive action's name: `move`, `grab`.
+    pub key: String,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActionOutput {
+    pub block: BlockId,
+    pub channel: ChannelId,
+    /// The action's numeric argument (default 1); the contribution is `A·value`.
+    pub value: f64,
+}
+
+impl Netlist {
+    pub fn to_ron(&self) -> String {
+        let mut out = Vec::new();
+        self.write_ron(&mut out).expect("a netlist serialises");
+        String::from_utf8(out).expect("RON is UTF-8")
+    }
+
+    pub fn to_json(&self) -> String {
+        let mut out = Vec::new();
+        self.write_json(&mut out).expect("a netlist serialises");
+        String::from_utf8(out).expect("JSON is UTF-8")
+    }
+
+    /// Writes [`Self::to_ron`]'s text to `out` as it is produced: a
+    /// 100 000-rule netlist is ~50 MB of text, not worth holding.
+    pub fn write_ron(&self, out: impl std::io::Write) -> std::io::Result<()> {
+        let config = ron::ser::PrettyConfig::new()
+            .depth_limit(2)
+            .struct_names(false)
+            .separate_tuple_members(false)
+            .compact_arrays(false);
+        let mut out = std::io::BufWriter::with_capacity(1 << 16, out);
+        ron::Options::default()
+            .to_io_writer_pretty(&mut out, self, config)
+            .map_err(std::io::Error::other)?;
+        std::io::Write::write_all(&mut out, b"\n")?;
+        std::io::Write::flush(&mut out)
+    }
+
+    /// Writes [`Self::to_json`]'s text to `out` as it is produced.
+    pub fn write_json(&self, out: impl std::io::Write) -> std::io::Result<()> {
+        let mut out = std::io::BufWriter::with_capacity(1 << 16, out);
+        serde_json::to_writer_pretty(&mut out, self).map_err(std::io::Error::other)?;
+        std::io::Write::write_all(&mut out, b"\n")?;
+        std::io::Write::flush(&mut out)
+    }
+
+    /// Reads a netlist written by `trc compile` in either format, and checks
+    /// that it is well formed (a hand-edited file must not crash the evaluator).
+    /// A file that does not validate is located at the element that fails.
+    pub fn from_text(text: &str) -> Result<Netlist, NetlistError> {
+        let trimmed = text.trim_start();
+        let json = trimmed.starts_with('{');
+        let parsed: Result<Netlist, NetlistError> = if json {
+            serde_json::from_str(text).map_err(|e| NetlistError {
+                line: e.line(),
+                column: e.column(),
+                message: e.to_string(),
+            })
+        } else {
+            ron::from_str(text).map_err(|e| NetlistError {
+                line: e.span.start.line,
+                column: e.span.start.col,
+                message: e.code.to_string(),
+            })
+        };
+        let located = |invalid: Invalid| {
+            let (line, column) = crate::locate::line_col(text, &invalid.at).unwrap_or((1, 1));
+            NetlistError {
+                line,
+                column,
+                message: invalid.message,
+            }
+        };
+        let netlist = match parsed {
+            Ok(netlist) => netlist,
+            // A netlist of another format or version has other fields, so it
+            // fails to parse; its header says why, which is the useful error.
+            Err(e) => {
+                return Err(match Header::read(text, json).map(|h| h.check()) {
+                    Some(Err(invalid)) => located(invalid),
+                    _ => e,
+                });
+            }
+        };
+        netlist.validate().map_err(located)?;
+        Ok(netlist)
+    }
+
+    /// Checks the structural invariants every evaluator relies on, and names
+    /// the element that breaks one.
+    pub fn validate(&self) -> Result<(), Invalid> {
+        Header {
+            format: self.format.clone(),
+            version: self.version,
+        }
+        .check()?;
+        let n = self.nodes.len() as u64;
+        for (i, node) in self.nodes.iter().enumerate() {
+            let bad = |message: String| {
+                Err(Invalid::new(
+                    message,
+                    &[Step::Field("nodes"), Step::Index(i)],
+                ))
+            };
+            if let Some(op) = node.operands().find(|&op| op as usize >= i) {
+                return bad(format!(
+                    "node {i} reads node {op}, which does not come before it"
+                ));
+            }
+            if let Some(input) = node.input() {
+                let Some(read) = self.inputs.get(input as usize) else {
+                    return bad(format!(
+                        "node {i} reads input {input}, which does not exist"
+                    ));
+                };
+                // A truth percept must be given in [0, 1]; a `Number` input
+                // may be any finite number, which no gate may take as a
+                // truth value. (Membership functions and comparisons read
+                // either kind: a percept read both ways is one `Truth` input.)
+                if matches!(node, Node::Percept(_)) && read.kind != InputKind::Truth {
+                    return bad(format!(
+                        "node {i} reads input {input} (`{}`) as a truth value, but it is a \
+                         `{:?}` input",
+                        read.key, read.kind
+                    ));
+                }
+            }
+            let invalid = match *node {
+                Node::Const(v) if !(0.0..=1.0).contains(&v) => {
+                    Some(format!("is the constant {v}, which is not in [0, 1]"))
+                }
+                Node::Cmp(_, _, t) if !t.is_finite() => {
+                    Some(format!("compares with {t}, which is not a finite number"))
+                }
+                Node::Member(_, m) if !ordered(&m.breakpoints().0[..m.breakpoints().1]) => {
+                    Some("has membership breakpoints that are not finite or that decrease".into())
+                }
+                _ => None,
+            };
+            if let Some(why) = invalid {
+                return bad(format!("node {i} {why}"));
+            }
+            if let Node::Member(_, m) = *node
+                && let Some((a, b)) = m.too_far_apart()
+            {
+                return bad(format!(
+                    "node {i} has membership breakpoints {a:e} and {b:e}, whose difference \
+                     overflows a 64-bit float"
+                ));
+            }
+        }
+        let in_range = |id: NodeId| (id as u64) < n;
+        if !in_range(self.goal) {
+            return Err(Invalid::new(
+                "the goal gate does not exist".into(),
+                &[Step::Field("goal")],
+            ));
+        }
+        for (i, b) in self.blocks.iter().enumerate() {
+            let gates = [
+                ("enable", b.enable),
+                ("input", b.input),
+                ("quelch", b.quelch),
+                ("activate", b.activate),
+            ];
+            let missing = gates
+                .into_iter()
+                .find(|&(_, g)| !in_range(g))
+                .map(|(f, _)| f);
+            let missing =
+                missing.or((b.instance as usize >= self.instances.len()).then_some("instance"));
+            if let Some(field) = missing {
+                return Err(Invalid::new(
+                    format!("block {i} (`{}`) refers to a missing {field}", b.id),
+                    &[Step::Field("blocks"), Step::Index(i), Step::Field(field)],
+                ));
+            }
+        }
+        if self.instances.is_empty() {
+            return Err(Invalid::new(
+                "the netlist has no entry instance".into(),
+                &[Step::Field("instances")],
+            ));
+        }
+        for (i, inst) in self.instances.iter().enumerate() {
+            let bad = |field: &'static str, why: &str| {
+                Err(Invalid::new(
+                    format!("instance {i} (`{}`) is malformed: {why}", inst.seq),
+                    &[Step::Field("instances"), Step::Index(i), Step::Field(field)],
+                ))
+            };
+            if !in_range(inst.enable) {
+                return bad("enable", "its enable gate does not exist");
+            }
+            if inst.blocks.is_empty() {
+                return bad("blocks", "it has no blocks");
+            }
+            if inst.blocks.iter().any(|&b| b as usize >= self.blocks.len()) {
+                return bad("blocks", "it lists a block that does not exist");
+            }
+            // Instances come callers first (the entry, instance 0, has no
+            // caller): walking up the callers, as block ids do, then ends.
+            match inst.caller {
+                None if i == 0 => {}
+                None => return bad("caller", "only the entry, instance 0, has no caller"),
+                Some(c) => match self.blocks.get(c as usize) {
+                    None => return bad("caller", "its caller block does not exist"),
+                    Some(caller) if caller.instance as usize >= i => {
+                        return bad("caller", "its caller block is not in an earlier instance");
+                    }
+                    Some(_) => {}
+                },
+            }
+        }
+        for (i, a) in self.actions.iter().enumerate() {
+            let field = if a.block as usize >= self.blocks.len() {
+                "block"
+            } else if a.channel as usize >= self.channels.len() {
+                "channel"
+            } else if !a.value.is_finite() {
+                "value"
+            } else {
+                continue;
+            };
+            return Err(Invalid::new(
+                format!("action output {i} is malformed: its {field} is out of range"),
+                &[Step::Field("actions"), Step::Index(i), Step::Field(field)],
+            ));
+        }
+        Ok(())
+    }
+
+    /// The contract's id of `block`: its caller's id, `/` and its own, down
+    /// from the entry (`approach.3/guarded_move.2`). Ids are not stored whole,
+    /// because a chain of sub-sequences N deep would hold N² bytes of them.
+    pub fn block_id<'a>(&'a self, block: &'a EisaBlock) -> BlockPath<'a> {
+        BlockPath {
+            netlist: self,
+            block,
+        }
+    }
+
+    /// Writes [`Self::block_id`] of `block` to `out`.
+    pub fn write_block_id(
+        &self,
+        block: &EisaBlock,
+        out: &mut impl std::fmt::Write,
+    ) -> std::fmt::Result {
+        write_block_path(&self.instances, &self.blocks, block, out)
+    }
+
+    /// Counts gates that compute something (leaves that only read an input or
+    /// a constant are wires, not gates).
+    pub fn gate_count(&self) -> usize {
+        self.nodes
+            .iter()
+            .filter(|n| !matches!(n, Node::Const(_) | Node::Percept(_)))
+            .count()
+    }
+}
+
+/// Writes the full id of `block` from the netlist's (or a netlist being
+/// built's) instances and blocks: see [`Netlist::block_id`].
+pub fn write_block_path(
+    instances: &[Instance],
+    blocks: &[EisaBlock],
+    block: &EisaBlock,
+    out: &mut impl std::fmt::Write,
+) -> std::fmt::Result {
+    // The chain from the block up to the entry. Each step moves to a
+    // strictly earlier instance (validation guarantees it; the walk stops
+    // otherwise), so it ends even on an unvalidated netlist.
+    let mut chain = vec![block];
+    let mut at = block;
+    while let Some(caller) = instances
+        .get(at.instance as usize)
+        .and_then(|inst| inst.caller)
+        .and_then(|c| blocks.get(c as usize))
+        .filter(|c| c.instance < at.instance)
+    {
+        chain.push(caller);
+        at = caller;
+    }
+    for (k, b) in chain.iter().rev().enumerate() {
+        if k > 0 {
+            out.write_char('/')?;
+        }
+        out.write_str(&b.id)?;
+    }
+    Ok(())
+}
+
+/// A block's full id, written on demand: see [`Netlist::block_id`].
+#[derive(Clone, Copy)]
+pub struct BlockPath<'a> {
+    netlist: &'a Netlist,
+    block: &'a EisaBlock,
+}
+
+impl std::fmt::Display for BlockPath<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.netlist.write_block_id(self.block, f)
+    }
+}
+
+/// The two fields every netlist starts with, read alone when the whole file
+/// does not parse (an older layout) to say why.
+#[derive(Deserialize)]
+struct Header {
+    format: String,
+    version: u32,
+}
+
+impl Header {
+    fn read(text: &str, json: bool) -> Option<Header> {
+        if json {
+            serde_json::from_str(text).ok()
+        } else {
+            ron::from_str(text).ok()
+        }
+    }
+
+    fn check(&self) -> Result<(), Invalid> {
+        if self.format != FORMAT {
+            return Err(Invalid::new(
+                format!("not a trc netlist (format `{}`)", self.format),
+                &[Step::Field("format")],
+            ));
+        }
+        if self.version != VERSION {
+            return Err(Invalid::new(
+                format!(
+                    "netlist version {} is not supported (this trc reads version {VERSION}); \
+                     recompile the program",
+                    self.version
+                ),
+                &[Step::Field("version")],
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// A netlist that breaks an invariant, and the element that breaks it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Invalid {
+    pub message: String,
+    /// The failing element, as a path from the top of the file:
+    /// `blocks`, `3`, `enable` is the `enable` field of the fourth block.
+    pub at: Vec<Step>,
+}
+
+/// One step of a path into a netlist file: a field, or an element of a list.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Step {
+    Field(&'static str),
+    Index(usize),
+}
+
+impl Invalid {
+    fn new(message: String, at: &[Step]) -> Invalid {
+        Invalid {
+            message,
+            at: at.to_vec(),
+        }
+    }
+}
+
+impl std::fmt::Display for Invalid {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for Invalid {}
+
+fn ordered(points: &[f64]) -> bool {
+    points.iter().all(|p| p.is_finite()) && points.windows(2).all(|w| w[0] <= w[1])
+}
+
+/// Why a netlist file could not be read.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NetlistError {
+    pub line: usize,
+    pub column: usize,
+    pub message: String,
+}

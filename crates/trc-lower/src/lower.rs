@@ -1,0 +1,865 @@
+//! Lowering: a resolved program -> a flat EISA netlist.
+//!
+//! Every call site of a sequence becomes its own instance with its parameters
+//! substituted; predicates are inlined (memoised per argument list); each rule
+//! becomes one EISA block `Activate = T(E, K)`, `Quelch = T(E, !K)` whose
+//! Quelch enables the next block. Gates are hash-consed, so a sub-expression
+//! is computed once however often it is written, and folded where the result
+//! does not depend on the mode or T-norm (see [`Builder::mk`]).
+//!
+//! Instances are expanded with an explicit stack, not recursion, so a deep
+//! chain of sub-sequences cannot overflow the stack; condition nesting is
+//! bounded by [`MAX_DEPTH`].
+
+use std::borrow::Cow;
+use std::collections::HashMap;
+use std::rc::Rc;
+
+// Lowering hashes every gate it creates; FxHash is several times faster than
+// the default SipHash here, and nothing hashed is chosen by an attacker who
+// could profit from collisions (a program can only slow its own compile).
+use rustc_hash::FxHashMap;
+
+use trc_diagnostics::{Diagnostic, Span};
+use trc_syntax::ast::*;
+
+use crate::resolve::Program;
+use trc_ir::*;
+
+/// The most sub-sequence instances one program may flatten into.
+pub const MAX_INSTANCES: usize = 100_000;
+/// The most EISA blocks (rules over all instances) one program may flatten into.
+pub const MAX_BLOCKS: usize = 2_000_000;
+/// The deepest nesting of parentheses and predicate calls within one condition.
+pub const MAX_DEPTH: usize = 1_000;
+
+/// A value bound to a parameter, with the argument that bound it.
+#[derive(Debug, Clone)]
+struct Bound {
+    value: ArgValue,
+    span: Span,
+}
+
+#[derive(Debug, Clone, Default)]
+struct Env<'a> {
+    params: &'a [Ident],
+    values: Vec<Bound>,
+    /// Where this instance or predicate call came from, for error notes.
+    context: Option<Context<'a>>,
+}
+
+/// Where an instance or an inlined predicate came from. The note is written
+/// only when an error needs it, not once per instance and predicate call.
+#[derive(Debug, Clone, Copy)]
+enum Context<'a> {
+    /// An instance of `seq`, called by `action` of the rule of block `caller`.
+    Seq {
+        seq: &'a str,
+        caller: BlockId,
+        action: &'a Action,
+    },
+    /// A predicate inlined at `call`.
+    Pred { pred: &'a str, call: &'a Call },
+}
+
+impl Env<'_> {
+    fn lookup(&self, name: &str) -> Option<&Bound> {
+        self.params
+            .iter()
+            .position(|p| p.name == name)
+            .map(|i| &self.values[i])
+    }
+}
+
+/// The hashable identity of a leaf with constants (f64 fields by their bits).
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+enum Leaf {
+    Const(u64),
+    Member(InputId, u8, [u64; 4]),
+    Cmp(InputId, Compare, u64),
+}
+
+/// The identity of an operator gate: the operator and its operands (0 for
+/// the missing second one). Gates are most of the nodes, so their table
+/// holds 16-byte entries: a large program's table outgrows the caches, and
+/// every lookup of a new gate misses them.
+type GateKey = (u8, NodeId, NodeId);
+
+/// No node yet for this percept.
+const NO_NODE: NodeId = NodeId::MAX;
+
+/// One instance being expanded: the sequence, its bindings, the next rule.
+struct Frame<'a> {
+    seq: &'a SeqDef,
+    /// Shared, because every rule of the instance reads it while the
+    /// builder is borrowed mutably.
+    env: Rc<Env<'a>>,
+    instance: u32,
+    /// The sequence's name, with `#K` for the K-th call by one rule: the
+    /// stem of its blocks' local ids. (Only the local part: a stack of full
+    /// ids down a deep chain would hold quadratically many bytes.)
+    id_stem: String,
+    next_rule: usize,
+    enable: NodeId,
+}
+
+struct Builder<'a> {
+    program: &'a Program<'a>,
+    text: &'a str,
+    nodes: Vec<Node>,
+    gates: FxHashMap<GateKey, NodeId>,
+    leaves: FxHashMap<Leaf, NodeId>,
+    /// The `Percept` node of each input, or [`NO_NODE`].
+    percepts: Vec<NodeId>,
+    inputs: Vec<Input>,
+    input_index: FxHashMap<String, InputId>,
+    channels: Vec<Channel>,
+    channel_index: FxHashMap<String, ChannelId>,
+    instances: Vec<Instance>,
+    blocks: Vec<EisaBlock>,
+    actions: Vec<ActionOutput>,
+    pred_memo: FxHashMap<(&'a str, Vec<MemoArg>), NodeId>,
+    zero: NodeId,
+    one: NodeId,
+}
+
+/// Lowers a resolved program; `text` is its source, for rule texts in the netlist.
+pub fn lower(program: &Program<'_>, text: &str) -> Result<Netlist, Vec<Diagnostic>> {
+    let Size {
+        instances: count,
+        blocks,
+    } = size(program);
+    if count > MAX_INSTANCES as u128 {
+        let entry = &program.entry.name;
+        let shown = if count == u128::MAX {
+            "more than 10^38".to_string()
+        } else {
+            count.to_string()
+        };
+        return Err(vec![
+            Diagnostic::error(format!(
+                "the program flattens into {shown} sub-sequence instances, more than the \
+                 limit of {MAX_INSTANCES}"
+            ))
+            .with_code("E0122")
+            .with_primary(entry.span.clone(), "expanding from this entry")
+            .with_note(
+                "every call of a sequence is its own circuit instance, so a sequence called \
+                 from two rules of a sequence that is itself called twice is expanded four times",
+            )
+            .with_help("call the deeply nested sequences from fewer places, or merge their rules"),
+        ]);
+    }
+    // Sized up front: growing the tables and lists of a large program
+    // rehashes and copies them, and touches fresh pages each time. A rule
+    // makes about six gates (its condition's, `!K`, Quelch, Activate).
+    let blocks = blocks.min(MAX_BLOCKS as u128) as usize;
+    let mut b = Builder {
+        program,
+        text,
+        nodes: Vec::with_capacity(6 * blocks),
+        gates: FxHashMap::with_capacity_and_hasher(6 * blocks, Default::default()),
+        leaves: FxHashMap::default(),
+        percepts: Vec::new(),
+        inputs: Vec::new(),
+        input_index: FxHashMap::default(),
+        channels: Vec::new(),
+        channel_index: FxHashMap::default(),
+        instances: Vec::with_capacity(count as usize),
+        blocks: Vec::with_capacity(blocks),
+        actions: Vec::with_capacity(blocks),
+        pred_memo: FxHashMap::default(),
+        zero: 0,
+        one: 0,
+    };
+    b.zero = b.push(Node::Const(0.0));
+    b.one = b.push(Node::Const(1.0));
+    b.expand().map_err(|d| vec![*d])?;
+    let goal = b.blocks[0].input;
+    Ok(Netlist {
+        format: FORMAT.to_string(),
+        version: VERSION,
+        entry: program.entry.name.name.clone(),
+        inputs: b.inputs,
+        nodes: b.nodes,
+        instances: b.instances,
+        blocks: b.blocks,
+        channels: b.channels,
+        actions: b.actions,
+        goal,
+    })
+}
+
+type Res<T> = Result<T, Box<Diagnostic>>;
+
+/// `s` with each run of whitespace made one space, and none at the ends.
+fn collapse_ws(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for word in s.split_whitespace() {
+        if !out.is_empty() {
+            out.push(' ');
+        }
+        out.push_str(word);
+    }
+    out
+}
+
+impl<'a> Builder<'a> {
+    /// The node `node`, added unless an equal one exists.
+    fn push(&mut self, node: Node) -> NodeId {
+        let new = self.nodes.len() as NodeId;
+        let mut gate = |op: u8, a: NodeId, b: NodeId| *self.gates.entry((op, a, b)).or_insert(new);
+        let id = match node {
+            Node::Not(a) => gate(0, a, 0),
+            Node::Very(a) => gate(1, a, 0),
+            Node::Somewhat(a) => gate(2, a, 0),
+            Node::And(a, b) => gate(3, a, b),
+            Node::Or(a, b) => gate(4, a, b),
+            Node::Percept(i) => {
+                let slot = &mut self.percepts[i as usize];
+                if *slot == NO_NODE {
+                    *slot = new;
+                }
+                *slot
+            }
+            Node::Const(v) => self.leaf(Leaf::Const(v.to_bits()), new),
+            Node::Member(i, m) => {
+                let (tag, p) = match m {
+                    Membership::Up(a, b) => (0, [a, b, 0.0, 0.0]),
+                    Membership::Down(a, b) => (1, [a, b, 0.0, 0.0]),
+                    Membership::Tri(a, b, c) => (2, [a, b, c, 0.0]),
+                    Membership::Trap(a, b, c, d) => (3, [a, b, c, d]),
+                };
+                self.leaf(Leaf::Member(i, tag, p.map(f64::to_bits)), new)
+            }
+            Node::Cmp(i, op, t) => self.leaf(Leaf::Cmp(i, op, t.to_bits()), new),
+        };
+        if id == new {
+            self.nodes.push(node);
+        }
+        id
+    }
+
+    fn leaf(&mut self, leaf: Leaf, new: NodeId) -> NodeId {
+        *self.leaves.entry(leaf).or_insert(new)
+    }
+
+    fn constant(&self, id: NodeId) -> Option<f64> {
+        match self.nodes[id as usize] {
+            Node::Const(v) if v == 0.0 || v == 1.0 => Some(v),
+            _ => None,
+        }
+    }
+
+    /// Adds a gate, folding what holds in every mode and for every T-norm:
+    /// 0 and 1 are fixed points of the crisp cut and identities or
+    /// annihilators of every T-norm and S-norm, and `!!x = x`. Fractional
+    /// constants are not folded, because crisp mode cuts them first.
+    /// Commutative gates order their operands, so `a & b` and `b & a` share.
+    fn mk(&mut self, node: Node) -> NodeId {
+        match node {
+            Node::Not(a) => {
+                if let Some(v) = self.constant(a) {
+                    return if v == 0.0 { self.one } else { self.zero };
+                }
+                if let Node::Not(inner) = self.nodes[a as usize] {
+                    return inner;
+                }
+                self.push(node)
+            }
+            Node::Very(a) | Node::Somewhat(a) if self.constant(a).is_some() => a,
+            Node::And(a, b) => match (self.constant(a), self.constant(b)) {
+                (Some(0.0), _) | (_, Some(0.0)) => self.zero,
+                (Some(_), _) => b,
+                (_, Some(_)) => a,
+                _ => self.push(Node::And(a.min(b), a.max(b))),
+            },
+            Node::Or(a, b) => match (self.constant(a), self.constant(b)) {
+                (Some(1.0), _) | (_, Some(1.0)) => self.one,
+                (Some(_), _) => b,
+                (_, Some(_)) => a,
+                _ => self.push(Node::Or(a.min(b), a.max(b))),
+            },
+            Node::Const(0.0) => self.zero,
+            Node::Const(1.0) => self.one,
+            other => self.push(other),
+        }
+    }
+
+    /// The input for a percept. One percept may be read both as a truth
+    /// value and as a number (`x & x < 0.5`: the contract forbids neither);
+    /// it is then a truth input, since a truth value is also a number and
+    /// frames must give it in [0, 1].
+    fn input(&mut self, name: &str, args: Vec<ArgValue>, kind: InputKind) -> InputId {
+        // Without arguments the key is the name: no string to build for a lookup.
+        let k = if args.is_empty() {
+            Cow::Borrowed(name)
+        } else {
+            Cow::Owned(key(name, &args))
+        };
+        if let Some(&id) = self.input_index.get(k.as_ref()) {
+            if kind == InputKind::Truth {
+                self.inputs[id as usize].kind = InputKind::Truth;
+            }
+            return id;
+        }
+        let id = self.inputs.len() as InputId;
+        let k = k.into_owned();
+        self.inputs.push(Input {
+            key: k.clone(),
+            name: name.to_string(),
+            args,
+            kind,
+        });
+        self.percepts.push(NO_NODE);
+        self.input_index.insert(k, id);
+        id
+    }
+
+    fn channel(&mut self, name: &str) -> ChannelId {
+        if let Some(&id) = self.channel_index.get(name) {
+            return id;
+        }
+        let id = self.channels.len() as ChannelId;
+        self.channels.push(Channel {
+            key: name.to_string(),
+        });
+        self.channel_index.insert(name.to_string(), id);
+        id
+    }
+
+    fn subst(&self, arg: &Arg, env: &Env<'_>) -> Bound {
+        match arg {
+            Arg::Number(v, span) => Bound {
+                value: ArgValue::Number(*v),
+                span: span.clone(),
+            },
+            Arg::Name(id) => match env.lookup(&id.name) {
+                Some(b) => b.clone(),
+                None => Bound {
+                    value: ArgValue::Name(id.name.clone()),
+                    span: id.span.clone(),
+                },
+            },
+        }
+    }
+
+    fn with_context(&self, d: Diagnostic, env: &Env<'_>) -> Box<Diagnostic> {
+        Box::new(match env.context {
+            Some(Context::Seq {
+                seq,
+                caller,
+                action,
+            }) => d.with_note(format!(
+                "in sequence `{seq}` called by rule `{}` ({})",
+                self.block_id(caller),
+                collapse_ws(&self.text[action.span.clone()])
+            )),
+            Some(Context::Pred { pred, call }) => d.with_note(format!(
+                "in predicate `{pred}` used at {}",
+                collapse_ws(&self.text[call.span.clone()])
+            )),
+            None => d,
+        })
+    }
+
+    /// The full id of a block lowered so far (see [`Netlist::block_id`]).
+    fn block_id(&self, block: BlockId) -> String {
+        let mut id = String::new();
+        let block = &self.blocks[block as usize];
+        let _ = write_block_path(&self.instances, &self.blocks, block, &mut id);
+        id
+    }
+
+    /// A numeric argument: a literal, or a parameter bound to a number.
+    /// `what` names it for the error (built only then).
+    fn number(&self, arg: &Arg, env: &Env<'_>, what: impl FnOnce() -> String) -> Res<f64> {
+        let bound = self.subst(arg, env);
+        match bound.value {
+            ArgValue::Number(v) => Ok(v),
+            ArgValue::Name(n) => Err(self.with_context(
+                Diagnostic::error(format!(
+                    "expected a number for {}, but it is bound to `{n}`",
+                    what()
+                ))
+                .with_code("E0117")
+                .with_primary(arg.span(), "needs a number")
+                .with_secondary(bound.span, "bound here")
+                .with_help("pass a number for this parameter"),
+                env,
+            )),
+        }
+    }
+
+    fn expand(&mut self) -> Res<()> {
+        let entry = self.program.entry;
+        let mut stack = vec![self.new_frame(entry, Env::default(), None, entry.name.name.clone())];
+        while let Some(frame) = stack.last_mut() {
+            let Some(rule) = frame.seq.rules.get(frame.next_rule) else {
+                stack.pop();
+                continue;
+            };
+            frame.next_rule += 1;
+            let n = frame.next_rule;
+            let enable = frame.enable;
+            let instance = frame.instance;
+            let id = format!("{}.{n}", frame.id_stem);
+            let env = Rc::clone(&frame.env);
+
+            let k = self.cond(&rule.cond, &env, 0)?;
+            let not_k = self.mk(Node::Not(k));
+            let quelch = self.mk(Node::And(enable, not_k));
+            let activate = self.mk(Node::And(enable, k));
+            if let Some(top) = stack.last_mut() {
+                top.enable = quelch;
+            }
+            if self.blocks.len() >= MAX_BLOCKS {
+                return Err(Box::new(limit_error("rules", MAX_BLOCKS, &rule.span)));
+            }
+            let block = self.blocks.len() as BlockId;
+            let (action_text, calls) = self.actions_of(rule, &env, block)?;
+            self.blocks.push(EisaBlock {
+                id,
+                instance,
+                enable,
+                input: k,
+                quelch,
+                activate,
+                condition: collapse_ws(&self.text[rule.cond.span.clone()]),
+                action: action_text,
+                span: (rule.span.start, rule.span.end),
+            });
+            self.instances[instance as usize].blocks.push(block);
+
+            // Sub-sequence instances are expanded before the next rule, so
+            // blocks come in depth-first rule order; pushed in reverse so the
+            // first call is expanded first.
+            let mut frames = Vec::with_capacity(calls.len());
+            let mut seen: HashMap<&str, usize> = HashMap::new();
+            for (seq, args, action) in calls {
+                let count = seen.entry(seq.name.name.as_str()).or_insert(0);
+                *count += 1;
+                let segment = if *count == 1 {
+                    seq.name.name.clone()
+                } else {
+                    format!("{}#{count}", seq.name.name)
+                };
+                let child_env = Env {
+                    params: &seq.params,
+                    values: args,
+                    context: Some(Context::Seq {
+                        seq: &seq.name.name,
+                        caller: block,
+                        action,
+                    }),
+                };
+                frames.push((seq, child_env, block, segment));
+            }
+            for (seq, env, block, stem) in frames.into_iter().rev() {
+                let f = self.new_frame(seq, env, Some((block, activate)), stem);
+                stack.push(f);
+            }
+        }
+        Ok(())
+    }
+
+    /// Starts an instance. (The instance limit was checked, with the exact
+    /// count, before expansion began; see [`size`].)
+    fn new_frame(
+        &mut self,
+        seq: &'a SeqDef,
+        env: Env<'a>,
+        caller: Option<(BlockId, NodeId)>,
+        stem: String,
+    ) -> Frame<'a> {
+        let instance = self.instances.len() as u32;
+        let enable = caller.map_or(self.one, |(_, a)| a);
+        self.instances.push(Instance {
+            seq: seq.name.name.clone(),
+            args: env.values.iter().map(|b| b.value.clone()).collect(),
+            caller: caller.map(|(b, _)| b),
+            enable,
+            blocks: Vec::new(),
+        });
+        Frame {
+            seq,
+            env: Rc::new(env),
+            instance,
+            id_stem: stem,
+            next_rule: 0,
+            enable,
+        }
+    }
+
+    /// Records a rule's primitive outputs and returns its action text and the
+    /// sequences it calls, with their bound arguments.
+    #[allow(clippy::type_complexity)]
+    fn actions_of(
+        &mut self,
+        rule: &'a trc_syntax::ast::Rule,
+        env: &Env<'a>,
+        block: BlockId,
+    ) -> Res<(String, Vec<(&'a SeqDef, Vec<Bound>, &'a Action)>)> {
+        let list = match &rule.actions {
+            Actions::Nil(_) => return Ok(("nil".to_string(), Vec::new())),
+            Actions::List(list) => list,
+        };
+        let first = list.first().map_or(0, |a| a.span.start);
+        let last = list.last().map_or(0, |a| a.span.end);
+        let text = collapse_ws(&self.text[first..last]);
+        let mut calls = Vec::new();
+        for action in list {
+            if let Some(seq) = self.program.seq(&action.name.name) {
+                let args = action.args.iter().map(|a| self.subst(a, env)).collect();
+                calls.push((seq, args, action));
+                continue;
+            }
+            // The channel is the action's name; name arguments (after
+            // substitution) are accepted but select nothing: a world reads one
+            // number per channel. At most one number is the value.
+            let mut value = None;
+            for arg in &action.args {
+                let bound = self.subst(arg, env);
+                match bound.value {
+                    ArgValue::Number(v) if value.is_none() => value = Some(v),
+                    ArgValue::Number(_) => {
+                        return Err(self.with_context(
+                            Diagnostic::error(format!(
+                                "primitive action `{}` gets more than one number",
+                                action.name.name
+                            ))
+                            .with_code("E0119")
+                            .with_primary(arg.span(), "a second number")
+                            .with_secondary(bound.span, "bound here")
+                            .with_help("a primitive action takes one number, its value"),
+                            env,
+                        ));
+                    }
+                    ArgValue::Name(_) => {}
+                }
+            }
+            let channel = self.channel(&action.name.name);
+            self.actions.push(ActionOutput {
+                block,
+                channel,
+                value: value.unwrap_or(1.0),
+            });
+        }
+        Ok((text, calls))
+    }
+
+    fn cond(&mut self, cond: &'a Cond, env: &Env<'a>, depth: usize) -> Res<NodeId> {
+        if depth > MAX_DEPTH {
+            return Err(self.with_context(
+                Diagnostic::error(format!(
+                    "condition nested more than {MAX_DEPTH} levels deep \
+                     (parentheses and predicate calls)"
+                ))
+                .with_code("E0120")
+                .with_primary(cond.span.clone(), "too deep")
+                .with_help("flatten the chain of predicates"),
+                env,
+            ));
+        }
+        Ok(match &cond.kind {
+            CondKind::Or(cs) | CondKind::And(cs) => {
+                let is_or = matches!(cond.kind, CondKind::Or(_));
+                let mut acc = self.cond(&cs[0], env, depth)?;
+                for c in &cs[1..] {
+                    let x = self.cond(c, env, depth)?;
+                    acc = self.mk(if is_or {
+                        Node::Or(acc, x)
+                    } else {
+                        Node::And(acc, x)
+                    });
+                }
+                acc
+            }
+            CondKind::Prefix { ops, operand } => {
+                let mut x = self.cond(operand, env, depth)?;
+                for (op, _) in ops.iter().rev() {
+                    x = self.mk(match op {
+                        PrefixOp::Not => Node::Not(x),
+                        PrefixOp::Very => Node::Very(x),
+                        PrefixOp::Somewhat => Node::Somewhat(x),
+                    });
+                }
+                x
+            }
+            CondKind::Paren(inner) => self.cond(inner, env, depth + 1)?,
+            CondKind::True => self.one,
+            CondKind::False => self.zero,
+            CondKind::Constant(v) => self.mk(Node::Const(*v)),
+            CondKind::Membership {
+                kind,
+                value,
+                params,
+            } => {
+                let mut points = [0.0; 4];
+                for (i, p) in params.iter().enumerate() {
+                    points[i] =
+                        self.number(p, env, || format!("a breakpoint of `{}`", kind.name()))?;
+                }
+                let n = kind.arity();
+                if points[..n].windows(2).any(|w| w[0] > w[1]) {
+                    return Err(self.with_context(
+                        Diagnostic::error(format!(
+                            "the breakpoints of `{}` must not decrease",
+                            kind.name()
+                        ))
+                        .with_code("E0121")
+                        .with_primary(cond.span.clone(), "breakpoints out of order")
+                        .with_help(format!(
+                            "write them in increasing order; to fall instead of rise use `{}`",
+                            if *kind == MfKind::Down { "up" } else { "down" }
+                        )),
+                        env,
+                    ));
+                }
+                let [a, b, c, d] = points;
+                let mf = match kind {
+                    MfKind::Up => Membership::Up(a, b),
+                    MfKind::Down => Membership::Down(a, b),
+                    MfKind::Tri => Membership::Tri(a, b, c),
+                    MfKind::Trap => Membership::Trap(a, b, c, d),
+                };
+                if let Some((lo, hi)) = mf.too_far_apart() {
+                    return Err(self.with_context(
+                        Diagnostic::error(format!(
+                            "the breakpoints {lo:e} and {hi:e} of `{}` are too far apart: their \
+                             difference overflows a 64-bit float",
+                            kind.name()
+                        ))
+                        .with_code("E0123")
+                        .with_primary(cond.span.clone(), "the degree would be ∞/∞, not a number")
+                        .with_help(
+                            "neighbouring breakpoints must differ by at most about 1.8e308; \
+                             scale the percept down",
+                        ),
+                        env,
+                    ));
+                }
+                match self.value(value, env)? {
+                    Operand::Number(x) => self.mk(Node::Const(mf.eval(x))),
+                    Operand::Input(i) => self.mk(Node::Member(i, mf)),
+                }
+            }
+            CondKind::Compare {
+                value,
+                op,
+                threshold,
+            } => {
+                let t = self.number(threshold, env, || "a comparison's threshold".into())?;
+                let op = match op {
+                    CmpOp::Lt => Compare::Lt,
+                    CmpOp::Le => Compare::Le,
+                    CmpOp::Gt => Compare::Gt,
+                    CmpOp::Ge => Compare::Ge,
+                };
+                match self.value(value, env)? {
+                    Operand::Number(x) => {
+                        if op.holds(x, t) {
+                            self.one
+                        } else {
+                            self.zero
+                        }
+                    }
+                    Operand::Input(i) => self.mk(Node::Cmp(i, op, t)),
+                }
+            }
+            CondKind::Call(call) => self.call(call, env, depth)?,
+        })
+    }
+
+    fn call(&mut self, call: &'a Call, env: &Env<'a>, depth: usize) -> Res<NodeId> {
+        // A parameter stands for what it is bound to: a number is a fuzzy
+        // constant, a name is a percept or predicate of that name.
+        let (name, args, from_param) = match env.lookup(&call.name.name) {
+            Some(bound) => match &bound.value {
+                ArgValue::Number(v) => {
+                    if !(0.0..=1.0).contains(v) {
+                        return Err(self.with_context(
+                            Diagnostic::error(format!(
+                                "parameter `{}` is used as a truth value but is bound to {v}",
+                                call.name.name
+                            ))
+                            .with_code("E0118")
+                            .with_primary(call.span.clone(), "a truth value must be in [0, 1]")
+                            .with_secondary(bound.span.clone(), "bound here")
+                            .with_help("pass a number between 0 and 1, or a percept's name"),
+                            env,
+                        ));
+                    }
+                    return Ok(self.mk(Node::Const(*v)));
+                }
+                ArgValue::Name(n) => (n.as_str(), Vec::new(), Some(bound.span.clone())),
+            },
+            None => {
+                let args: Vec<Bound> = call.args.iter().map(|a| self.subst(a, env)).collect();
+                (call.name.name.as_str(), args, None)
+            }
+        };
+        if let Some(pred) = self.program.pred(name) {
+            if pred.params.len() != args.len() {
+                // Only reachable through a parameter bound to a predicate's name.
+                return Err(self.with_context(
+                    Diagnostic::error(format!(
+                        "predicate `{name}` takes {} arguments, but is used through a \
+                         parameter without any",
+                        pred.params.len()
+                    ))
+                    .with_code("E0103")
+                    .with_primary(call.span.clone(), "no arguments here")
+                    .with_secondary(from_param.unwrap_or(call.span.clone()), "bound here")
+                    .with_help("pass a predicate without parameters, or a percept"),
+                    env,
+                ));
+            }
+            let memo_key: Vec<MemoArg> = args
+                .iter()
+                .map(|b| match &b.value {
+                    ArgValue::Number(v) => MemoArg::Number(v.to_bits()),
+                    ArgValue::Name(n) => MemoArg::Name(n.clone()),
+                })
+                .collect();
+            let memo_key = (pred.name.name.as_str(), memo_key);
+            if let Some(&id) = self.pred_memo.get(&memo_key) {
+                return Ok(id);
+            }
+            let inner = Env {
+                params: &pred.params,
+                values: args,
+                context: Some(Context::Pred {
+                    pred: &pred.name.name,
+                    call,
+                }),
+            };
+            let id = self.cond(&pred.body, &inner, depth + 1)?;
+            self.pred_memo.insert(memo_key, id);
+            return Ok(id);
+        }
+        let values: Vec<ArgValue> = args.into_iter().map(|b| b.value).collect();
+        let input = self.input(name, values, InputKind::Truth);
+        Ok(self.mk(Node::Percept(input)))
+    }
+
+    fn value(&mut self, value: &'a Value, env: &Env<'a>) -> Res<Operand> {
+        match value {
+            Value::Number(v, _) => Ok(Operand::Number(*v)),
+            Value::Call(call) => {
+                let (name, args) = match env.lookup(&call.name.name) {
+                    Some(bound) => match &bound.value {
+                        ArgValue::Number(v) => return Ok(Operand::Number(*v)),
+                        ArgValue::Name(n) => (n.as_str(), Vec::new()),
+                    },
+                    None => (
+                        call.name.name.as_str(),
+                        call.args.iter().map(|a| self.subst(a, env).value).collect(),
+                    ),
+                };
+                if self.program.items.contains_key(name) {
+                    return Err(self.with_context(
+                        Diagnostic::error(format!("`{name}` is a definition, not a number"))
+                            .with_code("E0108")
+                            .with_primary(call.span.clone(), "expected a numeric percept")
+                            .with_help(
+                                "membership functions and comparisons take numeric percepts",
+                            ),
+                        env,
+                    ));
+                }
+                Ok(Operand::Input(self.input(name, args, InputKind::Number)))
+            }
+        }
+    }
+}
+
+/// A predicate's argument, as a memo key (numbers by their bits).
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+enum MemoArg {
+    Number(u64),
+    Name(String),
+}
+
+/// How large the flattened program is: its instances and blocks.
+#[derive(Debug, Clone, Copy)]
+struct Size {
+    instances: u128,
+    blocks: u128,
+}
+
+/// How many instances and blocks the entry flattens into (saturating),
+/// computed over the call graph without expanding it: `n(s) = 1 + Σ n(callee)`
+/// and `b(s) = rules(s) + Σ b(callee)` over call sites.
+fn size(program: &Program<'_>) -> Size {
+    let mut memo: HashMap<&str, Size> = HashMap::new();
+    fn calls<'p>(program: &Program<'p>, seq: &'p SeqDef) -> Vec<&'p str> {
+        let mut out = Vec::new();
+        for rule in &seq.rules {
+            if let Actions::List(actions) = &rule.actions {
+                for a in actions {
+                    if program.seq(&a.name.name).is_some() {
+                        out.push(a.name.name.as_str());
+                    }
+                }
+            }
+        }
+        out
+    }
+    // Iterative post-order: resolution has rejected cycles, so this ends.
+    let mut stack = vec![program.entry.name.name.as_str()];
+    while let Some(&name) = stack.last() {
+        if memo.contains_key(name) {
+            stack.pop();
+            continue;
+        }
+        let Some(seq) = program.seq(name) else {
+            stack.pop();
+            continue;
+        };
+        let callees = calls(program, seq);
+        let pending: Vec<&str> = callees
+            .iter()
+            .copied()
+            .filter(|c| !memo.contains_key(c))
+            .collect();
+        if pending.is_empty() {
+            let own = Size {
+                instances: 1,
+                blocks: seq.rules.len() as u128,
+            };
+            let total = callees.iter().fold(own, |acc, c| Size {
+                instances: acc.instances.saturating_add(memo[c].instances),
+                blocks: acc.blocks.saturating_add(memo[c].blocks),
+            });
+            memo.insert(name, total);
+            stack.pop();
+        } else {
+            stack.extend(pending);
+        }
+    }
+    memo.get(program.entry.name.name.as_str())
+        .copied()
+        .unwrap_or(Size {
+            instances: 1,
+            blocks: program.entry.rules.len() as u128,
+        })
+}
+
+enum Operand {
+    Number(f64),
+    Input(InputId),
+}
+
+fn limit_error(what: &str, limit: usize, span: &Span) -> Diagnostic {
+    Diagnostic::error(format!(
+        "the program flattens into more than {limit} {what}"
+    ))
+    .with_code("E0122")
+    .with_primary(span.clone(), "expanding here when the limit was reached")
+    .with_note(
+        "every call of a sequence is its own circuit instance, so a sequence called from \
+         two rules of a sequence that is itself called twice is expanded four times",
+    )
+    .with_help("call the deeply nested sequences from fewer places, or merge their rules")
+}
