@@ -70,18 +70,22 @@ fn readable_line_without_json() {
     assert!(out.stdout.contains("ns/tick"), "{}", out.stdout);
     // bar_grab.tr has 5 leaves: crisp mode tabulates it.
     assert!(out.stdout.contains("(table plan)"), "{}", out.stdout);
-    let out = trc(
-        &[
-            "bench",
-            "programs/bar_grab.tr",
-            "--ticks",
-            "100",
-            "--mode",
-            "fuzzy",
-        ],
-        "",
-    );
-    assert!(out.stdout.contains("(jit plan)"), "{}", out.stdout);
+    // Fuzzy bar_grab.tr runs as machine code, where the JIT is compiled in.
+    #[cfg(feature = "jit")]
+    {
+        let out = trc(
+            &[
+                "bench",
+                "programs/bar_grab.tr",
+                "--ticks",
+                "100",
+                "--mode",
+                "fuzzy",
+            ],
+            "",
+        );
+        assert!(out.stdout.contains("(jit plan)"), "{}", out.stdout);
+    }
 }
 
 #[test]

@@ -1,4 +1,4 @@
-//! `cargo bench -p trc-netlist --bench engines`: divan benchmarks of compile
+//! `cargo bench -p trc-baselines --bench engines`: divan benchmarks of compile
 //! time and tick time per engine over the generated programs (flat and
 //! nested four deep) and bar_grab.tr, plus the native bar_grab fn. Each
 //! benchmark runs at most 0.5 s. For the side-by-side ratio table, see the

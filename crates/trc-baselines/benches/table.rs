@@ -1,4 +1,4 @@
-//! `cargo bench -p trc-netlist --bench table`: every engine on every program
+//! `cargo bench -p trc-baselines --bench table`: every engine on every program
 //! size, measured side by side in one process, printed as the markdown table
 //! `docs/performance.md` shows. The engines of a row are timed interleaved,
 //! each figure the minimum of 7 rounds of at least 30 ms (or one tick) per

@@ -74,12 +74,15 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
         "a compiled netlist has the EISA shape (lazy: crisp only)\n{}",
         text
     );
+    // Without the JIT the `Jit` and `Auto` plans fall back to interpreted ones.
+    #[cfg(feature = "jit")]
     prop_assert!(
         jit.is_jit(),
         "a compiled netlist compiles to code\n{}",
         text
     );
     prop_assert_eq!(auto.is_table(), table.is_table());
+    #[cfg(feature = "jit")]
     prop_assert_eq!(auto.is_jit(), !table.is_table());
     prop_assert_eq!(nojit.is_table(), table.is_table());
     prop_assert_eq!(
@@ -329,6 +332,8 @@ fn matches_reference(
     reached
 }
 
+// Only the tests of the generated code run every option.
+#[cfg(feature = "jit")]
 fn every_option() -> Vec<EvalOptions> {
     let mut all = Vec::new();
     for (mode, cut) in [(Mode::Crisp, 1.0), (Mode::Crisp, 0.5), (Mode::Fuzzy, 1.0)] {
@@ -351,6 +356,7 @@ fn every_option() -> Vec<EvalOptions> {
 /// code agrees with the reference, and the frames reach rules many groups
 /// in.
 #[test]
+#[cfg(feature = "jit")]
 fn jit_matches_reference_on_long_sequences() {
     let mut rng = common::Rng(11);
     let mut text = String::from("main seq top {\n");
@@ -428,6 +434,7 @@ fn on_stack(bytes: usize, f: impl FnOnce() + Send) {
 /// Sub-sequences nested hundreds deep: compiled up to the depth bound (the
 /// code calls itself once per level), evaluated by the lazy walk beyond it.
 #[test]
+#[cfg(feature = "jit")]
 fn jit_handles_deep_nesting() {
     for (levels, compiled) in [(200, true), (300, false)] {
         let text = nested_program(levels, |l| {
@@ -453,6 +460,7 @@ fn jit_handles_deep_nesting() {
 /// full 64-rule groups nested to the depth bound run on a 512 KiB stack,
 /// a quarter of a default thread's.
 #[test]
+#[cfg(feature = "jit")]
 fn jit_deep_nesting_fits_a_small_stack() {
     let levels = 250;
     let text = nested_program(levels, |l| {

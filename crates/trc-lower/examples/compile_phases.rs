@@ -1,6 +1,6 @@
 //! Times each compile phase on generated programs, to see which one grows
 //! faster than the program:
-//! `cargo run --release -p trc-netlist --example compile_phases [RULES...]`.
+//! `cargo run --release -p trc-lower --example compile_phases [RULES...]`.
 //!
 //! Flat programs are one sequence; nested ones split the rules over four
 //! sequences, each level's last rule calling the next. Each phase is the
