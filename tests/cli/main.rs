@@ -8,6 +8,7 @@ mod bench;
 mod check;
 mod compile_eval;
 mod dot;
+mod fuzz;
 mod netlists;
 mod output;
 mod run;

@@ -23,7 +23,7 @@ use proptest::test_runner::TestCaseError;
 use trc_eval::{Blend, EvalOptions, Evaluator, FastEvaluator, Mode, TNorm};
 use trc_ir::{InputKind, Netlist};
 
-use crate::{Rng, cases, fuzz, located, mutate_with, root, seeds};
+use super::{Rng, cases, fuzz, located, mutate_with, root, seeds};
 
 const TRUTH: &[&str] = &[
     "is_grabbing",
@@ -540,7 +540,7 @@ fn binary_case_in(seed: u64, dir: &Path) -> Result<(), TestCaseError> {
             0 => ("program.tr", generated(seed)),
             1 => (
                 "program.tr",
-                SEEDS.with(|s| crate::mutated(&mut rng, s, crate::TOKENS)),
+                SEEDS.with(|s| super::mutated(&mut rng, s, super::TOKENS)),
             ),
             _ => {
                 let text = edited_netlist(&mut rng);
@@ -580,5 +580,5 @@ fn fuzz_pipeline_netlists() {
 /// of the cases of the others.
 #[test]
 fn fuzz_pipeline_binary() {
-    crate::fuzz_cases("pipeline (binary)", (cases() / 4).max(1), binary_case);
+    super::fuzz_cases("pipeline (binary)", (cases() / 4).max(1), binary_case);
 }

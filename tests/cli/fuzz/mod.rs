@@ -8,7 +8,7 @@
 //! located inside the text.
 //!
 //! `TRC_FUZZ_CASES` sets the cases per harness: the default (400) takes
-//! seconds, for CI; `TRC_FUZZ_CASES=200000 cargo test --release --test fuzz`
+//! seconds, for CI; `TRC_FUZZ_CASES=200000 cargo test --release -p trc-cli --test cli fuzz`
 //! runs for minutes (docs/checks.md records such runs).
 
 use std::path::{Path, PathBuf};

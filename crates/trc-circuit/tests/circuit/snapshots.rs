@@ -25,12 +25,14 @@ fn check(dir: &str, path: &Path) {
 
 #[test]
 fn example_programs() {
-    insta::glob!("../../../programs", "*.tr", |path| check("programs", path));
+    insta::glob!("../../../../programs", "*.tr", |path| check(
+        "programs", path
+    ));
 }
 
 #[test]
 fn circuit_fixtures() {
-    insta::glob!("../../../tests/circuits", "*.tr", |path| check(
+    insta::glob!("../../../../tests/circuits", "*.tr", |path| check(
         "circuits", path
     ));
 }

@@ -1,0 +1,7 @@
+//! Botworld's integration tests, one binary (each test binary links the
+//! whole dependency graph again; one per crate keeps the build short).
+
+mod bar_grab;
+mod percepts;
+mod physics;
+mod world_file;
