@@ -11,11 +11,20 @@ use pest::Parser as _;
 use pest_derive::Parser;
 use trc_diagnostics::Diagnostic;
 
-use crate::parser::short;
-
 #[derive(Parser)]
 #[grammar = "../../grammar/tr.pest"]
 pub(crate) struct TrParser;
+
+/// At most 24 characters of `text`, for messages. It lives here, not in the
+/// tree builder, so that the builder depends on this module and not the
+/// other way round.
+pub(crate) fn short(text: &str) -> String {
+    if text.len() > 24 {
+        format!("{}...", &text[..20])
+    } else {
+        text.to_string()
+    }
+}
 
 /// The error `tr.pest` reports for `text`.
 pub(crate) fn diagnose(text: &str) -> Diagnostic {

@@ -20,6 +20,7 @@ use pest_derive::Parser;
 use trc_diagnostics::{Diagnostic, Span};
 
 use crate::ast::*;
+use crate::diagnose::short;
 
 #[derive(Parser)]
 #[grammar = "../../grammar/tr_lean.pest"]
@@ -495,15 +496,6 @@ impl Builder<'_> {
             }
             other => unreachable!("grammar: unexpected value {other:?}"),
         }
-    }
-}
-
-/// At most 24 characters of `text`, for messages.
-pub(crate) fn short(text: &str) -> String {
-    if text.len() > 24 {
-        format!("{}...", &text[..20])
-    } else {
-        text.to_string()
     }
 }
 

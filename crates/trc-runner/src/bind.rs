@@ -1,0 +1,130 @@
+//! Binding a netlist to an environment: every input to one of its percepts
+//! (by name and arguments, with the kind the program reads it as) and every
+//! channel to one of its action channels.
+//!
+//! This is the one place that decides whether a program can run in an
+//! environment. `trc run` binds through it before the first tick, and
+//! `trc check --world` reports what it finds, so the two commands give the
+//! same errors for the same program: T0010 a percept the environment lacks,
+//! T0011 an action it lacks, T0012 a percept read as the wrong kind. Each is
+//! located at the name's first use when the program's source is at hand
+//! ([`Uses`]), and unlocated for a netlist file, which has no spans.
+
+use trc_diagnostics::{Diagnostic, Span, nearest_names, quote_list};
+use trc_netlist::Netlist;
+use trc_netlist::ir::InputKind;
+use trc_syntax::Uses;
+
+use crate::environment::Environment;
+
+/// A netlist's inputs and channels resolved in one environment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Binding<P> {
+    /// The percept each netlist input reads, in input order.
+    pub percepts: Vec<P>,
+    /// The environment channel each netlist channel drives, in channel order.
+    pub routes: Vec<usize>,
+}
+
+/// Binds `netlist` to `environment`, or says every reason why not: errors
+/// T0010–T0012, in input order then channel order, located by `uses` when
+/// given.
+pub fn bind<E: Environment>(
+    netlist: &Netlist,
+    environment: &E,
+    uses: Option<&Uses>,
+) -> Result<Binding<E::Percept>, Vec<Diagnostic>> {
+    let mut errors = Vec::new();
+    // With the source, a name the index lacks (it cannot happen for a
+    // netlist compiled from that source) still gets a label, at the start.
+    let at = |by_use: fn(&Uses) -> &std::collections::HashMap<String, Span>, name: &str| {
+        uses.map(|u| by_use(u).get(name).cloned().unwrap_or(0..0))
+    };
+    let mut percepts = Vec::with_capacity(netlist.inputs.len());
+    for input in &netlist.inputs {
+        let span = at(|u| &u.conditions, &input.name);
+        match environment.bind_percept(&input.name, &input.args) {
+            Err(why) => errors.push(
+                labelled(
+                    Diagnostic::error(format!(
+                        "the world does not provide percept `{}`",
+                        input.key
+                    ))
+                    .with_code("T0010"),
+                    span,
+                    "not a percept of this world",
+                )
+                .with_note(why)
+                .with_help("use one of the world's percepts (docs/botworld.md lists them)"),
+            ),
+            Ok((_, kind)) if kind != input.kind => {
+                let (used, is, help) = match input.kind {
+                    InputKind::Truth => (
+                        "a truth value",
+                        "a number",
+                        format!(
+                            "turn a number into a truth value with a comparison or a \
+                             membership function, e.g. `down({}, 0.5, 1)`",
+                            input.key
+                        ),
+                    ),
+                    InputKind::Number => (
+                        "a number",
+                        "a truth value",
+                        "a truth percept is a condition on its own; compare numbers only"
+                            .to_string(),
+                    ),
+                };
+                errors.push(
+                    labelled(
+                        Diagnostic::error(format!(
+                            "percept `{}` is used as {used}, but the world gives {is}",
+                            input.key
+                        ))
+                        .with_code("T0012"),
+                        span,
+                        format!("used as {used}"),
+                    )
+                    .with_help(help),
+                );
+            }
+            Ok((id, _)) => percepts.push(id),
+        }
+    }
+    let channels = environment.channels();
+    let names: Vec<&str> = channels.iter().map(|c| c.name).collect();
+    let mut routes = Vec::with_capacity(netlist.channels.len());
+    for channel in &netlist.channels {
+        if let Some(i) = names.iter().position(|&n| n == channel.key) {
+            routes.push(i);
+            continue;
+        }
+        // A channel's key may carry arguments; the action's name is what
+        // the source spells and what a hint should be near.
+        let base = channel.key.split('(').next().unwrap_or(&channel.key);
+        let near = nearest_names(base, names.iter().copied());
+        let d = labelled(
+            Diagnostic::error(format!("the world has no action `{}`", channel.key))
+                .with_code("T0011"),
+            at(|u| &u.actions, base),
+            "not an action of this world",
+        );
+        errors.push(if near.is_empty() {
+            d.with_help(format!("the world's actions are {}", quote_list(&names)))
+        } else {
+            d.with_help(format!("did you mean {}?", quote_list(&near)))
+        });
+    }
+    if errors.is_empty() {
+        Ok(Binding { percepts, routes })
+    } else {
+        Err(errors)
+    }
+}
+
+fn labelled(d: Diagnostic, span: Option<Span>, label: impl Into<String>) -> Diagnostic {
+    match span {
+        Some(span) => d.with_primary(span, label),
+        None => d,
+    }
+}

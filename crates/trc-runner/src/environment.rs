@@ -1,0 +1,150 @@
+//! What a program runs against — an [`Environment`] — and Botworld's adapter
+//! to it, [`BotworldEnvironment`].
+//!
+//! One name per concept: `trc_botworld::World` is the simulator, which knows
+//! nothing of T-R programs or netlists; an `Environment` is whatever a
+//! netlist's percepts and channels are bound to (a simulator, a robot, a
+//! replay); the adapter that makes the simulator one is named after the trait
+//! it implements.
+//!
+//! A percept's kind is the netlist's [`InputKind`]: the environment says what
+//! it delivers in the netlist's terms, so binding compares like with like.
+//! Botworld has its own `PerceptKind` because it must not know the netlist's
+//! types; the adapter is the one place that maps one to the other.
+
+use trc_botworld::{Commands, PerceptArg, PerceptKind};
+use trc_netlist::ir::{ArgValue, InputKind};
+
+/// One action channel of an environment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct EnvironmentChannel {
+    pub name: &'static str,
+    /// Shown in traces only when the program uses it (Botworld's `release`).
+    pub optional: bool,
+}
+
+/// One field of a world's state snapshot, as traces show it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StateValue {
+    Number(f64),
+    /// An index into [`Environment::labels`] (e.g. the name of the held bar).
+    Label(usize),
+    /// Nothing (JSON `null`, an empty CSV cell, `-` in a table).
+    Null,
+}
+
+/// What a T-R program runs against. Everything with names happens once at
+/// binding time (`crate::bind`); the per-tick methods
+/// ([`Environment::sense`], [`Environment::apply`],
+/// [`Environment::snapshot`]) work on ids and indices only.
+pub trait Environment {
+    /// A resolved percept, cheap to copy.
+    type Percept: Copy;
+
+    /// Resolves a percept with its arguments once, with the kind of value it
+    /// delivers. `Err` explains why not, with "did you mean" hints: it is
+    /// the note of diagnostic T0010.
+    fn bind_percept(
+        &self,
+        name: &str,
+        args: &[ArgValue],
+    ) -> Result<(Self::Percept, InputKind), String>;
+    /// The percept's current value.
+    fn sense(&self, percept: Self::Percept) -> f64;
+    /// The world's action channels, in the order [`Environment::apply`] takes them.
+    fn channels(&self) -> &'static [EnvironmentChannel];
+    /// Applies one tick's blended commands (one per channel) for `dt`;
+    /// returns whether motion was blocked.
+    fn apply(&mut self, commands: &[f64]) -> bool;
+    /// Seconds per tick.
+    fn dt(&self) -> f64;
+    /// Names of the state fields, `group.field` (e.g. `bot.x`), in order.
+    fn state_fields(&self) -> &'static [&'static str];
+    /// Names that [`StateValue::Label`] indexes; fixed for a run.
+    fn labels(&self) -> Vec<String>;
+    /// Writes the current state, one value per [`Environment::state_fields`].
+    fn snapshot(&self, out: &mut [StateValue]);
+}
+
+/// The Botworld simulator as an [`Environment`].
+#[derive(Debug, Clone)]
+pub struct BotworldEnvironment(pub trc_botworld::World);
+
+const BOT_CHANNELS: [EnvironmentChannel; 4] = [
+    EnvironmentChannel {
+        name: "move",
+        optional: false,
+    },
+    EnvironmentChannel {
+        name: "rotate",
+        optional: false,
+    },
+    EnvironmentChannel {
+        name: "grab",
+        optional: false,
+    },
+    EnvironmentChannel {
+        name: "release",
+        optional: true,
+    },
+];
+
+const BOT_FIELDS: [&str; 4] = ["bot.x", "bot.y", "bot.heading", "bot.holding"];
+
+impl Environment for BotworldEnvironment {
+    type Percept = trc_botworld::PerceptId;
+
+    fn bind_percept(
+        &self,
+        name: &str,
+        args: &[ArgValue],
+    ) -> Result<(Self::Percept, InputKind), String> {
+        let args: Vec<PerceptArg> = args
+            .iter()
+            .map(|a| match a {
+                ArgValue::Number(x) => PerceptArg::Number(*x),
+                ArgValue::Name(n) => PerceptArg::Name(n.clone()),
+            })
+            .collect();
+        let (id, kind) = self.0.resolve_percept(name, &args)?;
+        Ok((
+            id,
+            match kind {
+                PerceptKind::Truth => InputKind::Truth,
+                PerceptKind::Number => InputKind::Number,
+            },
+        ))
+    }
+
+    fn sense(&self, percept: Self::Percept) -> f64 {
+        self.0.sense(percept)
+    }
+
+    fn channels(&self) -> &'static [EnvironmentChannel] {
+        &BOT_CHANNELS
+    }
+
+    fn apply(&mut self, commands: &[f64]) -> bool {
+        self.0.step(&Commands::from_channels(commands)).blocked
+    }
+
+    fn dt(&self) -> f64 {
+        self.0.dt()
+    }
+
+    fn state_fields(&self) -> &'static [&'static str] {
+        &BOT_FIELDS
+    }
+
+    fn labels(&self) -> Vec<String> {
+        self.0.bars().iter().map(|b| b.name.clone()).collect()
+    }
+
+    fn snapshot(&self, out: &mut [StateValue]) {
+        let bot = self.0.bot_state();
+        out[0] = StateValue::Number(bot.position.x);
+        out[1] = StateValue::Number(bot.position.y);
+        out[2] = StateValue::Number(bot.heading);
+        out[3] = self.0.holding().map_or(StateValue::Null, StateValue::Label);
+    }
+}
