@@ -621,12 +621,9 @@ pub struct Invalid {
     pub at: Vec<Step>,
 }
 
-/// One step of a path into a netlist file: a field, or an element of a list.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Step {
-    Field(&'static str),
-    Index(usize),
-}
+// `Step` is defined beside the code that follows paths through the text, so
+// that `locate` needs nothing from this module.
+pub use crate::locate::Step;
 
 impl Invalid {
     fn new(message: String, at: &[Step]) -> Invalid {

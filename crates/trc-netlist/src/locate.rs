@@ -7,7 +7,12 @@
 //! comments and counts depth is enough; no full parse is needed, because the
 //! file has already been parsed successfully when validation runs.
 
-use crate::ir::Step;
+/// One step of a path into a netlist file: a field, or an element of a list.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Step {
+    Field(&'static str),
+    Index(usize),
+}
 
 /// The 1-based line and column (in characters) of the element at `path`, or
 /// `None` if the text does not have that shape.
