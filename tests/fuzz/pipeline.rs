@@ -256,8 +256,8 @@ fn evaluate(rng: &mut Rng, netlist: &Netlist, context: &str) -> Result<(), TestC
 
 /// Botworld for 50 ticks, when the program binds to it.
 fn run_botworld(netlist: &Netlist, options: EvalOptions) -> Result<(), TestCaseError> {
-    let world = trc_runner::Botworld(trc_botworld::World::default_world());
-    let Ok(mut runner) = trc_runner::Runner::new(netlist, world, options) else {
+    let world = trc_runner::BotworldEnvironment(trc_botworld::World::default_world());
+    let Ok(mut runner) = trc_runner::Runner::new(netlist, world, options, None) else {
         return Ok(());
     };
     let mut sink = trc_runner::trace::Writer::new(trc_runner::trace::Format::Jsonl, Vec::new());

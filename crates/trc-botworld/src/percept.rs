@@ -5,11 +5,14 @@ use crate::geometry::{bearing, disc_in_cone, graded, min_opt, wall_in_cone};
 use glam::DVec2;
 use trc_diagnostics::{nearest_names, quote_list};
 
-/// Whether a percept is a truth value (graded, in [0, 1]) or a number.
+/// Whether a percept is a truth value (graded, in [0, 1]) or a number. The
+/// netlist's `InputKind` is the same pair of words for what a program reads;
+/// this crate keeps a type of its own because it knows nothing of netlists
+/// (the runner's adapter maps one to the other).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum PerceptKind {
     Truth,
-    Numeric,
+    Number,
 }
 
 /// An argument of a percept as written in a program: `facing_bar(b)`.
@@ -44,7 +47,7 @@ enum Sensor {
     ObstacleDistance,
 }
 
-use PerceptKind::{Numeric, Truth};
+use PerceptKind::{Number, Truth};
 
 /// Every percept: name, kind, sensor, whether it takes a bar argument.
 const TABLE: [(&str, PerceptKind, Sensor, bool); 12] = [
@@ -59,17 +62,12 @@ const TABLE: [(&str, PerceptKind, Sensor, bool); 12] = [
         true,
     ),
     ("obstacle_ahead", Truth, Sensor::ObstacleAhead, false),
-    ("bar_distance", Numeric, Sensor::BarDistance, true),
-    ("bar_bearing", Numeric, Sensor::BarBearing, true),
-    ("midline_distance", Numeric, Sensor::MidlineDistance, true),
-    ("zone_bearing", Numeric, Sensor::ZoneBearing, true),
-    ("zone_distance", Numeric, Sensor::ZoneDistance, true),
-    (
-        "obstacle_distance",
-        Numeric,
-        Sensor::ObstacleDistance,
-        false,
-    ),
+    ("bar_distance", Number, Sensor::BarDistance, true),
+    ("bar_bearing", Number, Sensor::BarBearing, true),
+    ("midline_distance", Number, Sensor::MidlineDistance, true),
+    ("zone_bearing", Number, Sensor::ZoneBearing, true),
+    ("zone_distance", Number, Sensor::ZoneDistance, true),
+    ("obstacle_distance", Number, Sensor::ObstacleDistance, false),
 ];
 
 const NAMES: [(&str, PerceptKind); 12] = {

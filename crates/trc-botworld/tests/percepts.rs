@@ -63,7 +63,7 @@ fn names_and_kinds() {
         "zone_bearing",
         "obstacle_distance",
     ] {
-        assert!(names.contains(&(number, PerceptKind::Numeric)), "{number}");
+        assert!(names.contains(&(number, PerceptKind::Number)), "{number}");
     }
     assert_eq!(
         World::channel_names(),

@@ -6,14 +6,17 @@
 //!   rules (with the higher rules that shadow them);
 //! - lints over the syntax tree ([`lints`]): a goal that is not first, `nil`
 //!   below the first rule, sequences, predicates and parameters never used;
-//! - with a world ([`world`]): percepts and actions it does not provide, and
-//!   percepts of the wrong kind.
+//!
+//! [`policy`] says which of them each command runs. Whether a world provides
+//! the percepts and actions a program uses (T0010–T0012) is decided where
+//! the program is bound to the world, in `trc_runner::bind`, so that
+//! `trc check --world` and `trc run` report it from one path.
 //!
 //! Codes are `T0001`.. and documented in `docs/checks.md`.
 
 pub mod lints;
 pub mod logic;
-pub mod world;
+pub mod policy;
 
 use std::collections::HashSet;
 use std::time::Instant;

@@ -1,11 +1,10 @@
-//! The command line, as clap derives it, and the dispatch to each command.
+//! The command line, as clap derives it: the argument types only (`main`
+//! dispatches them to the `cmd_*` modules).
 
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use trc_netlist::{Blend, EvalOptions, Mode, TNorm};
-
-use crate::CmdResult;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -77,7 +76,7 @@ pub enum Command {
         trc bench programs/bar_grab.tr\n  \
         trc bench programs/bar_grab.tr --mode fuzzy --engine interp --json\n\n\
         See docs/performance.md for the engines and the figures.")]
-    Bench(crate::cmd_bench::BenchArgs),
+    Bench(BenchArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -280,14 +279,46 @@ pub struct CheckArgs {
     pub entry: Option<String>,
 }
 
-pub fn dispatch(cli: Cli) -> CmdResult {
-    match cli.command {
-        Command::Compile(args) => crate::cmd_compile::run(&args),
-        Command::Eval(args) => crate::cmd_eval::run(&args),
-        Command::Dot(args) => crate::cmd_dot::run(&args),
-        Command::Stats(args) => crate::cmd_stats::run(&args),
-        Command::Run(args) => crate::cmd_run::run(&args),
-        Command::Check(args) => crate::cmd_check::run(&args),
-        Command::Bench(args) => crate::cmd_bench::run(&args),
+/// `trc bench --ticks` when not given.
+pub const DEFAULT_TICKS: u64 = 100_000;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Engine {
+    /// The compiled EISA netlist, by the fast evaluator (as `run` and `eval` use it).
+    Netlist,
+    /// A tree-walking interpreter over the program, as T-R systems run today.
+    Interp,
+    /// The naive semantic circuit (Katz, figure 2b): O(n²) gates per instance.
+    Naive,
+}
+
+impl Engine {
+    pub fn name(self) -> &'static str {
+        match self {
+            Engine::Netlist => "netlist",
+            Engine::Interp => "interp",
+            Engine::Naive => "naive",
+        }
     }
+}
+
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// The program: a `.tr` source (any engine) or a compiled netlist (`netlist` only).
+    pub program: PathBuf,
+    #[command(flatten)]
+    pub eval: EvalArgs,
+    /// How many ticks to time.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_TICKS,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    pub ticks: u64,
+    /// Which engine evaluates the program.
+    #[arg(long, value_enum, default_value_t = Engine::Netlist)]
+    pub engine: Engine,
+    /// One JSON object instead of a readable line.
+    #[arg(long)]
+    pub json: bool,
+    /// The entry sequence (default: the one marked `main`, else the only one).
+    #[arg(long, value_name = "NAME")]
+    pub entry: Option<String>,
 }

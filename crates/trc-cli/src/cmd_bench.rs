@@ -4,64 +4,17 @@
 //! by side.
 
 use std::hint::black_box;
-use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use clap::{Args, ValueEnum};
 use trc_netlist::interp::{Interpreter, NaiveCircuit, Tree};
 use trc_netlist::{EvalOptions, FastEvaluator, Mode, Netlist, frames};
 
-use crate::cli::EvalArgs;
+use crate::cli::{BenchArgs, Engine};
+use crate::failure::{CmdResult, Failure};
 use crate::program::{
     is_netlist, load_text, parse_source, read_text, resolve_and_lower, write_output,
 };
-use crate::{CmdResult, Failure};
-
-/// Frames in the ring the ticks cycle through.
-/// `--ticks` when not given.
-pub const DEFAULT_TICKS: u64 = 100_000;
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Engine {
-    /// The compiled EISA netlist, by the fast evaluator (as `run` and `eval` use it).
-    Netlist,
-    /// A tree-walking interpreter over the program, as T-R systems run today.
-    Interp,
-    /// The naive semantic circuit (Katz, figure 2b): O(n²) gates per instance.
-    Naive,
-}
-
-impl Engine {
-    fn name(self) -> &'static str {
-        match self {
-            Engine::Netlist => "netlist",
-            Engine::Interp => "interp",
-            Engine::Naive => "naive",
-        }
-    }
-}
-
-#[derive(Debug, Args)]
-pub struct BenchArgs {
-    /// The program: a `.tr` source (any engine) or a compiled netlist (`netlist` only).
-    pub program: PathBuf,
-    #[command(flatten)]
-    pub eval: EvalArgs,
-    /// How many ticks to time.
-    #[arg(long, value_name = "N", default_value_t = DEFAULT_TICKS,
-          value_parser = clap::value_parser!(u64).range(1..))]
-    pub ticks: u64,
-    /// Which engine evaluates the program.
-    #[arg(long, value_enum, default_value_t = Engine::Netlist)]
-    pub engine: Engine,
-    /// One JSON object instead of a readable line.
-    #[arg(long)]
-    pub json: bool,
-    /// The entry sequence (default: the one marked `main`, else the only one).
-    #[arg(long, value_name = "NAME")]
-    pub entry: Option<String>,
-}
 
 pub fn run(args: &BenchArgs) -> CmdResult {
     let options = args.eval.options();

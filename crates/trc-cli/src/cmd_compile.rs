@@ -2,12 +2,12 @@
 
 use std::process::ExitCode;
 
-use crate::CmdResult;
 use crate::cli::{CompileArgs, NetlistFormat};
+use crate::failure::CmdResult;
 use crate::program::{load_and_warn, write_output_with};
 
 pub fn run(args: &CompileArgs) -> CmdResult {
-    let netlist = load_and_warn(&args.program, args.entry.as_deref(), 1.0, args.quiet)?;
+    let netlist = load_and_warn(&args.program, args.entry.as_deref(), 1.0, args.quiet)?.netlist;
     write_output_with(args.output.as_deref(), |out| match args.format {
         NetlistFormat::Ron => netlist.write_ron(out),
         NetlistFormat::Json => netlist.write_json(out),

@@ -2,8 +2,8 @@
 
 use std::process::ExitCode;
 
-use crate::CmdResult;
 use crate::cli::{DotArgs, FormArg};
+use crate::failure::CmdResult;
 use crate::program::{load, write_output};
 
 pub fn run(args: &DotArgs) -> CmdResult {

@@ -11,8 +11,8 @@ use trc_netlist::json_frame::{self, MAX_LINE_BYTES};
 use trc_netlist::{EvalOptions, FastEvaluator};
 
 use crate::cli::EvalCmdArgs;
+use crate::failure::{CmdResult, Failure};
 use crate::program::{ignore_broken_pipe, load};
-use crate::{CmdResult, Failure};
 
 const STDIN: &str = "<stdin>";
 

@@ -2,8 +2,8 @@
 
 use std::process::ExitCode;
 
-use crate::CmdResult;
 use crate::cli::StatsArgs;
+use crate::failure::CmdResult;
 use crate::program::{load, write_output};
 
 pub fn run(args: &StatsArgs) -> CmdResult {

@@ -13,6 +13,7 @@ mod cmd_dot;
 mod cmd_eval;
 mod cmd_run;
 mod cmd_stats;
+mod failure;
 mod program;
 mod report;
 
@@ -21,40 +22,8 @@ use std::process::ExitCode;
 
 use clap::Parser;
 
-/// A command's failure on bad input, printed to stderr by `main`; exit code 1.
-#[derive(Debug)]
-pub enum Failure {
-    /// A message with no source text to point into (I/O, usage of values).
-    Message(String),
-    /// Diagnostics located in a text: a file, or one line of a stream.
-    Diagnostics {
-        name: String,
-        text: String,
-        first_line: usize,
-        diagnostics: Vec<trc_diagnostics::Diagnostic>,
-    },
-}
-
-impl Failure {
-    pub fn message(text: impl Into<String>) -> Self {
-        Failure::Message(text.into())
-    }
-
-    pub fn located(
-        name: impl Into<String>,
-        text: &str,
-        diagnostics: Vec<trc_diagnostics::Diagnostic>,
-    ) -> Self {
-        Failure::Diagnostics {
-            name: name.into(),
-            text: text.to_string(),
-            first_line: 1,
-            diagnostics,
-        }
-    }
-}
-
-pub type CmdResult = Result<ExitCode, Failure>;
+use crate::cli::{Cli, Command};
+use crate::failure::{CmdResult, Failure};
 
 /// The compiler recurses over condition nesting (bounded by the parser's and
 /// lowering's limits); a large stack makes those limits, not the platform's
@@ -76,15 +45,30 @@ fn usage(e: &clap::Error) -> ExitCode {
     }
 }
 
+/// Runs one command. The dispatch lives here, beside the argument types'
+/// only user, so that `cli.rs` (the arguments) and the `cmd_*.rs` files (the
+/// commands) import in one direction only: commands from `cli`.
+fn dispatch(cli: Cli) -> CmdResult {
+    match cli.command {
+        Command::Compile(args) => cmd_compile::run(&args),
+        Command::Eval(args) => cmd_eval::run(&args),
+        Command::Dot(args) => cmd_dot::run(&args),
+        Command::Stats(args) => cmd_stats::run(&args),
+        Command::Run(args) => cmd_run::run(&args),
+        Command::Check(args) => cmd_check::run(&args),
+        Command::Bench(args) => cmd_bench::run(&args),
+    }
+}
+
 fn main() -> ExitCode {
-    let args = match cli::Cli::try_parse() {
+    let args = match Cli::try_parse() {
         Ok(args) => args,
         Err(e) => return usage(&e),
     };
     let worker = std::thread::Builder::new()
         .name("trc".into())
         .stack_size(STACK_SIZE)
-        .spawn(move || cli::dispatch(args));
+        .spawn(move || dispatch(args));
     let result = match worker {
         Ok(handle) => handle.join(),
         Err(e) => {

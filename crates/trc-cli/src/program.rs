@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use trc_diagnostics::{Diagnostic, offset_of};
 use trc_netlist::Netlist;
 
-use crate::Failure;
+use crate::failure::Failure;
 
 /// Reads a file as UTF-8, with a located message on failure.
 pub fn read_text(path: &Path) -> Result<String, Failure> {
@@ -88,25 +88,53 @@ pub fn resolve_and_lower<'a>(
     Ok((program, netlist))
 }
 
+/// A program as [`load_and_warn`] read it.
+pub struct Loaded {
+    pub netlist: Netlist,
+    /// The program's text and the name it is shown under, for diagnostics.
+    pub name: String,
+    pub text: String,
+    /// The syntax tree of a `.tr` source; `None` for a netlist, which has no
+    /// spans. `trc run` locates binding errors with it.
+    pub file: Option<trc_syntax::File>,
+}
+
 /// Like [`load`], and for a `.tr` source also prints `trc check`'s warnings
-/// (crisp threshold `cut`) to stderr unless `quiet`.
+/// (crisp threshold `cut`) to stderr unless `quiet`. The source is parsed
+/// once, here; what later steps need of it comes back in [`Loaded`].
 pub fn load_and_warn(
     path: &Path,
     entry: Option<&str>,
     cut: f64,
     quiet: bool,
-) -> Result<Netlist, Failure> {
+) -> Result<Loaded, Failure> {
     let text = read_text(path)?;
-    if quiet || is_netlist(path, &text) {
-        return load_text(path, &text, entry);
-    }
     let name = path.display().to_string();
+    if is_netlist(path, &text) {
+        let netlist = load_text(path, &text, entry)?;
+        return Ok(Loaded {
+            netlist,
+            name,
+            text,
+            file: None,
+        });
+    }
     let file = parse_source(&name, &text)?;
     let (program, netlist) = resolve_and_lower(&name, &text, &file, entry)?;
-    let warnings = crate::cmd_check::compile_warnings(&program, &netlist, cut);
-    crate::report::emit(&crate::report::Source::at_line(name, &text, 1), &warnings)
+    if !quiet {
+        let warnings = trc_check::policy::compile_warnings(&program, &netlist, cut);
+        crate::report::emit(
+            &crate::report::Source::at_line(name.as_str(), &text, 1),
+            &warnings,
+        )
         .map_err(stderr_failed)?;
-    Ok(netlist)
+    }
+    Ok(Loaded {
+        netlist,
+        name,
+        text,
+        file: Some(file),
+    })
 }
 
 /// Writes `content` to `path` (see [`write_output_with`]), or to stdout when

@@ -1,8 +1,8 @@
 //! Running a compiled EISA netlist against a world, tick by tick.
 //!
-//! [`Runner::new`] binds the netlist to a [`World`] once: every input to a
-//! world percept (by name and arguments, with a kind check) and every
-//! channel to a world channel. [`Runner::step`] then does one tick without
+//! [`Runner::new`] binds the netlist to an [`Environment`] once ([`bind`]):
+//! every input to one of its percepts (by name and arguments, with a kind
+//! check) and every channel to one of its action channels. [`Runner::step`] then does one tick without
 //! string work or allocation: read the percepts, evaluate the circuit, route
 //! the blended commands to the world's channels, and — unless the goal holds —
 //! apply them for `dt`. [`run`] drives the loop and streams each tick to a
@@ -11,26 +11,17 @@
 //! This crate does no file I/O: callers pass the netlist, the world and a
 //! `Write` sink.
 
+pub mod bind;
+pub mod environment;
 pub mod trace;
-pub mod world;
 
-pub use world::{Botworld, Kind, StateValue, World, WorldChannel};
+pub use bind::{Binding, bind};
+pub use environment::{BotworldEnvironment, Environment, EnvironmentChannel, StateValue};
 
-use trc_diagnostics::{nearest_names, quote_list};
-use trc_netlist::ir::{InputKind, Netlist};
+use trc_diagnostics::Diagnostic;
+use trc_netlist::ir::Netlist;
 use trc_netlist::{EvalOptions, FastEvaluator, Mode};
-
-/// Why a netlist cannot run in a world.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct BindError(pub String);
-
-impl std::fmt::Display for BindError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for BindError {}
+use trc_syntax::Uses;
 
 /// How a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -68,96 +59,42 @@ pub fn round9(x: f64) -> f64 {
     if r.is_finite() { r + 0.0 } else { x }
 }
 
-/// A netlist bound to a world, with its buffers.
-pub struct Runner<'n, W: World> {
-    world: W,
+/// A netlist bound to an environment, with its buffers.
+pub struct Runner<'n, E: Environment> {
+    environment: E,
     evaluator: FastEvaluator<'n>,
-    percepts: Vec<W::Percept>,
+    percepts: Vec<E::Percept>,
     inputs: Vec<f64>,
-    /// Netlist channel -> world channel.
+    /// Netlist channel -> environment channel.
     routes: Vec<usize>,
-    /// Blended commands per world channel.
+    /// Blended commands per environment channel.
     commands: Vec<f64>,
-    /// World channels shown in traces.
+    /// Environment channels shown in traces.
     shown: Vec<usize>,
     state: Vec<StateValue>,
     labels: Vec<String>,
     tick: u64,
 }
 
-impl<'n, W: World> Runner<'n, W> {
-    /// Binds `netlist` to `world`.
-    pub fn new(netlist: &'n Netlist, world: W, options: EvalOptions) -> Result<Self, BindError> {
-        let names = world.percept_names();
-        let mut percepts = Vec::with_capacity(netlist.inputs.len());
-        for input in &netlist.inputs {
-            if !names.contains(&input.name.as_str()) {
-                let near = nearest_names(&input.name, names.iter().copied());
-                return Err(BindError(if near.is_empty() {
-                    format!(
-                        "the world has no percept `{}`; its percepts are {}",
-                        input.name,
-                        quote_list(&names)
-                    )
-                } else {
-                    format!(
-                        "the world has no percept `{}`; did you mean {}?",
-                        input.name,
-                        quote_list(&near)
-                    )
-                }));
-            }
-            let (id, kind) = world
-                .bind_percept(&input.name, &input.args)
-                .map_err(BindError)?;
-            match (input.kind, kind) {
-                (InputKind::Truth, Kind::Number) => {
-                    return Err(BindError(format!(
-                        "`{}` is a numeric percept, but the program uses it as a truth value; \
-                         compare it (`{} < 1.5`) or use a membership function (`down({}, 1, 2)`)",
-                        input.key, input.key, input.key
-                    )));
-                }
-                (InputKind::Number, Kind::Truth) => {
-                    return Err(BindError(format!(
-                        "`{}` is a truth percept, but the program uses it as a number; \
-                         use it as a condition instead",
-                        input.key
-                    )));
-                }
-                _ => {}
-            }
-            percepts.push(id);
-        }
-        let channels = world.channels();
-        let mut routes = Vec::with_capacity(netlist.channels.len());
-        for channel in &netlist.channels {
-            match channels.iter().position(|c| c.name == channel.key) {
-                Some(i) => routes.push(i),
-                None => {
-                    let base = channel.key.split('(').next().unwrap_or(&channel.key);
-                    let known: Vec<&str> = channels.iter().map(|c| c.name).collect();
-                    let near = nearest_names(base, known.iter().copied());
-                    let hint = if near.is_empty() {
-                        format!("its actions are {}", quote_list(&known))
-                    } else {
-                        format!("did you mean {}?", quote_list(&near))
-                    };
-                    return Err(BindError(format!(
-                        "the world has no primitive action `{}`; {hint}",
-                        channel.key
-                    )));
-                }
-            }
-        }
+impl<'n, E: Environment> Runner<'n, E> {
+    /// Binds `netlist` to `environment` (see [`bind::bind`]): the errors
+    /// are located by `uses`, the program's source index, when given.
+    pub fn new(
+        netlist: &'n Netlist,
+        environment: E,
+        options: EvalOptions,
+        uses: Option<&Uses>,
+    ) -> Result<Self, Vec<Diagnostic>> {
+        let Binding { percepts, routes } = bind::bind(netlist, &environment, uses)?;
+        let channels = environment.channels();
         let shown = channels
             .iter()
             .enumerate()
             .filter(|(i, c)| !c.optional || routes.contains(i))
             .map(|(i, _)| i)
             .collect();
-        let state = vec![StateValue::Null; world.state_fields().len()];
-        let labels = world.labels();
+        let state = vec![StateValue::Null; environment.state_fields().len()];
+        let labels = environment.labels();
         Ok(Runner {
             evaluator: FastEvaluator::new(netlist, options),
             inputs: vec![0.0; percepts.len()],
@@ -167,21 +104,21 @@ impl<'n, W: World> Runner<'n, W> {
             shown,
             state,
             labels,
-            world,
+            environment,
             tick: 0,
         })
     }
 
-    pub fn world(&self) -> &W {
-        &self.world
+    pub fn environment(&self) -> &E {
+        &self.environment
     }
 
-    pub fn world_mut(&mut self) -> &mut W {
-        &mut self.world
+    pub fn environment_mut(&mut self) -> &mut E {
+        &mut self.environment
     }
 
-    pub fn into_world(self) -> W {
-        self.world
+    pub fn into_environment(self) -> E {
+        self.environment
     }
 
     /// The evaluator, holding the last tick's activations.
@@ -189,12 +126,12 @@ impl<'n, W: World> Runner<'n, W> {
         &self.evaluator
     }
 
-    /// The last tick's blended commands, one per world channel.
+    /// The last tick's blended commands, one per environment channel.
     pub fn commands(&self) -> &[f64] {
         &self.commands
     }
 
-    /// Indices of the world channels that traces show.
+    /// Indices of the environment channels that traces show.
     pub fn shown_channels(&self) -> &[usize] {
         &self.shown
     }
@@ -227,9 +164,9 @@ impl<'n, W: World> Runner<'n, W> {
     /// One tick: snapshot, sense, evaluate, route; apply unless the goal holds.
     pub fn step(&mut self) -> Tick {
         let tick = self.tick;
-        self.world.snapshot(&mut self.state);
+        self.environment.snapshot(&mut self.state);
         for (slot, &p) in self.inputs.iter_mut().zip(&self.percepts) {
-            *slot = self.world.sense(p);
+            *slot = self.environment.sense(p);
         }
         self.evaluator.eval(&self.inputs);
         self.commands.fill(0.0);
@@ -241,11 +178,11 @@ impl<'n, W: World> Runner<'n, W> {
             false
         } else {
             self.tick += 1;
-            self.world.apply(&self.commands)
+            self.environment.apply(&self.commands)
         };
         Tick {
             tick,
-            time: round9(tick as f64 * self.world.dt()),
+            time: round9(tick as f64 * self.environment.dt()),
             goal,
             blocked,
         }
@@ -256,15 +193,15 @@ impl<'n, W: World> Runner<'n, W> {
         Summary {
             end,
             ticks: self.tick,
-            time: round9(self.tick as f64 * self.world.dt()),
+            time: round9(self.tick as f64 * self.environment.dt()),
         }
     }
 }
 
 /// Runs until the goal or `max_ticks` ticks, streaming every tick and the
 /// summary to `sink`.
-pub fn run<W: World, S: trace::Sink>(
-    runner: &mut Runner<'_, W>,
+pub fn run<E: Environment, S: trace::Sink>(
+    runner: &mut Runner<'_, E>,
     max_ticks: u64,
     sink: &mut S,
 ) -> std::io::Result<Summary> {

@@ -6,12 +6,13 @@
 
 use std::io::{self, Write};
 
-use crate::{End, Runner, StateValue, Summary, Tick, World, round9};
+use crate::environment::Environment;
+use crate::{End, Runner, StateValue, Summary, Tick, round9};
 
 /// Receives a run as it happens.
 pub trait Sink {
-    fn begin<W: World>(&mut self, runner: &Runner<'_, W>) -> io::Result<()>;
-    fn tick<W: World>(&mut self, runner: &Runner<'_, W>, tick: &Tick) -> io::Result<()>;
+    fn begin<E: Environment>(&mut self, runner: &Runner<'_, E>) -> io::Result<()>;
+    fn tick<E: Environment>(&mut self, runner: &Runner<'_, E>, tick: &Tick) -> io::Result<()>;
     fn end(&mut self, summary: &Summary) -> io::Result<()>;
 }
 
@@ -109,7 +110,7 @@ pub fn summary_line(s: &Summary) -> String {
 
 /// A label as the table shows it: as is, or quoted with Rust's escapes if it
 /// holds a control character. Botworld rejects such names (W0013), but a
-/// table row must stay one line whatever a [`World`] labels its state with.
+/// table row must stay one line whatever a [`Environment`] labels its state with.
 fn table_text(s: &str) -> std::borrow::Cow<'_, str> {
     if s.chars().any(char::is_control) {
         format!("{s:?}").into()
@@ -127,8 +128,8 @@ fn string(out: &mut impl Write, s: &str) -> io::Result<()> {
 }
 
 impl<O: Write> Sink for Writer<O> {
-    fn begin<W: World>(&mut self, runner: &Runner<'_, W>) -> io::Result<()> {
-        let fields = runner.world().state_fields();
+    fn begin<E: Environment>(&mut self, runner: &Runner<'_, E>) -> io::Result<()> {
+        let fields = runner.environment().state_fields();
         self.groups.clear();
         for (i, f) in fields.iter().enumerate() {
             let (group, field) = f.split_once('.').unwrap_or(("state", f));
@@ -139,7 +140,7 @@ impl<O: Write> Sink for Writer<O> {
                     .push((group.to_string(), vec![(field.to_string(), i)])),
             }
         }
-        let channels = runner.world().channels();
+        let channels = runner.environment().channels();
         let out = &mut self.out;
         match self.format {
             Format::Csv => {
@@ -171,8 +172,8 @@ impl<O: Write> Sink for Writer<O> {
         }
     }
 
-    fn tick<W: World>(&mut self, runner: &Runner<'_, W>, tick: &Tick) -> io::Result<()> {
-        let channels = runner.world().channels();
+    fn tick<E: Environment>(&mut self, runner: &Runner<'_, E>, tick: &Tick) -> io::Result<()> {
+        let channels = runner.environment().channels();
         let state = runner.state();
         let labels = runner.labels();
         let netlist = runner.evaluator().netlist();

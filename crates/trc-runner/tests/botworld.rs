@@ -4,7 +4,7 @@
 use glam::DVec2;
 use trc_botworld::World;
 use trc_netlist::{EvalOptions, Mode, Netlist};
-use trc_runner::{Botworld, End, Runner, StateValue, trace};
+use trc_runner::{BotworldEnvironment, End, Runner, StateValue, trace};
 
 fn program(name: &str) -> Netlist {
     let path = format!("{}/../../programs/{name}", env!("CARGO_MANIFEST_DIR"));
@@ -71,11 +71,11 @@ fn run_checked(netlist: &Netlist, world: World, mode: Mode, limit: u64) -> Outco
     let max_speed = world.bot_state().max_speed;
     let max_turn = world.bot_state().max_turn_rate;
     let dt = world.dt();
-    let mut runner = Runner::new(netlist, Botworld(world), options(mode)).unwrap();
+    let mut runner = Runner::new(netlist, BotworldEnvironment(world), options(mode), None).unwrap();
     let mut last: Option<(f64, f64)> = None;
     let (mut max_dmove, mut max_drotate) = (0.0f64, 0.0f64);
     while runner.ticks() < limit {
-        let before = runner.world().0.bot_state().clone();
+        let before = runner.environment().0.bot_state().clone();
         let tick = runner.step();
         let active: Vec<_> = runner
             .evaluator()
@@ -103,7 +103,7 @@ fn run_checked(netlist: &Netlist, world: World, mode: Mode, limit: u64) -> Outco
                 max_drotate,
             };
         }
-        let after = runner.world().0.bot_state();
+        let after = runner.environment().0.bot_state();
         let moved = (after.position - before.position).length();
         assert!(moved <= max_speed * dt + 1e-12, "moved {moved}");
         let mut turn = before.heading - after.heading;
@@ -117,7 +117,7 @@ fn run_checked(netlist: &Netlist, world: World, mode: Mode, limit: u64) -> Outco
         if rot > 0.0 {
             assert!(turn > 0.0, "rotate {rot} turned {turn}");
         }
-        let w = &runner.world().0;
+        let w = &runner.environment().0;
         for o in w.obstacles() {
             assert!((after.position - o.center).length() >= o.radius + after.radius - 1e-9);
         }
@@ -153,7 +153,13 @@ fn figure_3a_rules_fire_bottom_up() {
     // the heading, and `rotate` turns clockwise only, so the bot must turn
     // almost a full circle before it faces the zone.
     let world = World::default_world();
-    let mut runner = Runner::new(&netlist, Botworld(world), options(Mode::Crisp)).unwrap();
+    let mut runner = Runner::new(
+        &netlist,
+        BotworldEnvironment(world),
+        options(Mode::Crisp),
+        None,
+    )
+    .unwrap();
     let mut seq: Vec<String> = Vec::new();
     loop {
         let tick = runner.step();
@@ -174,7 +180,13 @@ fn figure_3a_rules_fire_bottom_up() {
 
 /// The collapsed sequence of active `grab_bar` rule numbers of a crisp run.
 fn crisp_sequence(netlist: &Netlist, world: World) -> Vec<u32> {
-    let mut runner = Runner::new(netlist, Botworld(world), options(Mode::Crisp)).unwrap();
+    let mut runner = Runner::new(
+        netlist,
+        BotworldEnvironment(world),
+        options(Mode::Crisp),
+        None,
+    )
+    .unwrap();
     let mut seq = Vec::new();
     loop {
         let tick = runner.step();
@@ -263,38 +275,64 @@ fn success_and_smoothness_from_random_starts() {
     assert!(fuzzy.1 <= crisp.1 / 2.0, "{report}");
 }
 
+/// The one binding error of `source` in the default world, as text: code,
+/// message, notes and help.
+fn binding_error(source: &str) -> String {
+    let n = trc_netlist::compile(source, None).unwrap();
+    let env = BotworldEnvironment(World::default_world());
+    let errors = Runner::new(&n, env, EvalOptions::default(), None)
+        .err()
+        .expect("a binding error");
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    let d = &errors[0];
+    assert!(d.labels.is_empty(), "a netlist alone has no spans: {d:?}");
+    format!(
+        "{} {} {} {}",
+        d.code.unwrap_or(""),
+        d.message,
+        d.notes.join(" "),
+        d.help.as_deref().unwrap_or("")
+    )
+}
+
 #[test]
 fn unknown_percept_and_action_name_the_nearest() {
-    let n = trc_netlist::compile("seq s { facing_barr -> move; true -> rotate; }", None).unwrap();
-    let err = Runner::new(&n, Botworld(World::default_world()), EvalOptions::default())
-        .err()
-        .unwrap();
+    let err = binding_error("seq s { facing_barr -> move; true -> rotate; }");
     assert!(
-        err.0.contains("`facing_barr`") && err.0.contains("`facing_bar`"),
+        err.starts_with("T0010") && err.contains("`facing_barr`") && err.contains("`facing_bar`"),
         "{err}"
     );
-    let n = trc_netlist::compile("seq s { true -> mvoe; }", None).unwrap();
-    let err = Runner::new(&n, Botworld(World::default_world()), EvalOptions::default())
-        .err()
-        .unwrap();
+    let err = binding_error("seq s { true -> mvoe; }");
     assert!(
-        err.0.contains("`mvoe`") && err.0.contains("`move`"),
+        err.starts_with("T0011") && err.contains("`mvoe`") && err.contains("`move`"),
         "{err}"
     );
-    let n = trc_netlist::compile("seq s { bar_distance -> move; }", None).unwrap();
-    let err = Runner::new(&n, Botworld(World::default_world()), EvalOptions::default())
-        .err()
-        .unwrap();
-    assert!(err.0.contains("numeric percept"), "{err}");
+    let err = binding_error("seq s { bar_distance -> move; }");
+    assert!(
+        err.starts_with("T0012") && err.contains("the world gives a number"),
+        "{err}"
+    );
 }
 
 #[test]
 fn release_is_shown_only_when_used() {
     let n = program("bar_grab.tr");
-    let r = Runner::new(&n, Botworld(World::default_world()), EvalOptions::default()).unwrap();
+    let r = Runner::new(
+        &n,
+        BotworldEnvironment(World::default_world()),
+        EvalOptions::default(),
+        None,
+    )
+    .unwrap();
     assert_eq!(r.shown_channels(), &[0, 1, 2]);
     let n = trc_netlist::compile("seq s { is_grabbing -> release; true -> grab; }", None).unwrap();
-    let r = Runner::new(&n, Botworld(World::default_world()), EvalOptions::default()).unwrap();
+    let r = Runner::new(
+        &n,
+        BotworldEnvironment(World::default_world()),
+        EvalOptions::default(),
+        None,
+    )
+    .unwrap();
     assert_eq!(r.shown_channels(), &[0, 1, 2, 3]);
 }
 
@@ -302,7 +340,13 @@ fn release_is_shown_only_when_used() {
 #[test]
 fn none_format_streams_only_the_summary() {
     let n = trc_netlist::compile("seq s { false -> nil; true -> rotate; }", None).unwrap();
-    let mut r = Runner::new(&n, Botworld(World::default_world()), EvalOptions::default()).unwrap();
+    let mut r = Runner::new(
+        &n,
+        BotworldEnvironment(World::default_world()),
+        EvalOptions::default(),
+        None,
+    )
+    .unwrap();
     let mut sink = trace::Writer::new(trace::Format::None, Vec::new());
     let s = trc_runner::run(&mut r, 100_000, &mut sink).unwrap();
     assert_eq!(s.end, End::Ticks);

@@ -10,7 +10,9 @@
 pub mod ast;
 mod diagnose;
 mod parser;
+pub mod uses;
 
 pub use ast::File;
 pub use parser::{MAX_NESTING, parse};
 pub use trc_diagnostics::{Diagnostic, Span};
+pub use uses::Uses;

@@ -1,0 +1,73 @@
+//! Where each name is first called in a file: in conditions and in action
+//! lists apart.
+//!
+//! Diagnostics about a compiled program that concern a name rather than a
+//! node (a world without percept `x`, or without action `jump`) point at its
+//! first use. The index is syntactic only, which is why it lives here: the
+//! runner binds netlists, which carry no spans, and takes this index for the
+//! spans when the source is at hand.
+
+use std::collections::HashMap;
+
+use crate::ast::*;
+
+/// The span of each name's first call, by where it is called.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Uses {
+    /// Names called in a condition: percepts, and predicates too (a lookup
+    /// by percept name never finds those).
+    pub conditions: HashMap<String, Span>,
+    /// Names in action lists: primitive actions, and sequences too.
+    pub actions: HashMap<String, Span>,
+}
+
+impl Uses {
+    pub fn of(file: &File) -> Uses {
+        let mut uses = Uses::default();
+        for item in &file.items {
+            match item {
+                Item::Pred(p) => uses.cond(&p.body),
+                Item::Seq(s) => {
+                    for rule in &s.rules {
+                        uses.cond(&rule.cond);
+                        if let Actions::List(actions) = &rule.actions {
+                            for a in actions {
+                                uses.actions
+                                    .entry(a.name.name.clone())
+                                    .or_insert_with(|| a.name.span.clone());
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        uses
+    }
+
+    /// Walks with an explicit stack: conditions nest as deep as the parser
+    /// allows, and the tree is kept shallow for the same reason (see `ast`).
+    fn cond(&mut self, cond: &Cond) {
+        let mut stack = vec![cond];
+        while let Some(c) = stack.pop() {
+            match &c.kind {
+                CondKind::Or(cs) | CondKind::And(cs) => stack.extend(cs.iter().rev()),
+                CondKind::Prefix { operand, .. } => stack.push(operand),
+                CondKind::Paren(inner) => stack.push(inner),
+                CondKind::Membership {
+                    value: Value::Call(call),
+                    ..
+                }
+                | CondKind::Compare {
+                    value: Value::Call(call),
+                    ..
+                }
+                | CondKind::Call(call) => {
+                    self.conditions
+                        .entry(call.name.name.clone())
+                        .or_insert_with(|| call.name.span.clone());
+                }
+                _ => {}
+            }
+        }
+    }
+}
