@@ -5,7 +5,9 @@
 //! I/O and knows nothing of netlists, worlds or how diagnostics are printed.
 //! The grammar itself lives in `grammar/tr.pest` at the repository root;
 //! `grammar/tr_lean.pest` is the same language, shaped for building trees
-//! fast (see the `parser` module).
+//! fast (see the `parser` module). It earns its place by halving the parse
+//! time of large programs; `docs/performance.md` ("Two grammars") has the
+//! measurement and `examples/grammar_cost.rs` repeats it.
 
 pub mod ast;
 mod diagnose;
