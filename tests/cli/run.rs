@@ -201,6 +201,45 @@ fn unknown_percept_names_the_nearest() {
     );
 }
 
+/// `trc run` and `trc check --world` bind through the same code, so they
+/// report the same errors: every one, with its code, located in the source;
+/// for a compiled netlist the same errors without a location.
+#[test]
+fn binding_errors_are_those_of_check_located_or_not() {
+    let dir = temp_dir("run-binding");
+    let source = dir.join("p.tr");
+    let netlist = dir.join("p.ron");
+    std::fs::write(&source, "seq s { is_grabing -> nil; true -> jump; }\n").unwrap();
+    let (source, netlist) = (source.to_str().unwrap(), netlist.to_str().unwrap());
+    assert_eq!(trc(&["compile", "-q", source, "-o", netlist], "").code, 0);
+    let world = "programs/botworld.ron";
+    // The rendered errors, each a block up to the next blank line.
+    let errors = |stderr: &str| -> Vec<String> {
+        stderr
+            .split("\n\n")
+            .filter(|b| b.trim_start().starts_with("error["))
+            .map(|b| b.trim().to_string())
+            .collect()
+    };
+    let run = trc(&["run", "-q", source, "--world", world], "");
+    let check = trc(&["check", source, "--world", world], "");
+    assert_eq!(run.code, 1, "{}", run.stderr);
+    assert_eq!(errors(&run.stderr), errors(&check.stderr), "{}", run.stderr);
+    assert!(run.stderr.contains("error[T0010]") && run.stderr.contains("error[T0011]"));
+    assert!(run.stderr.contains("p.tr:1:9"), "{}", run.stderr);
+
+    let run = trc(&["run", netlist, "--world", world], "");
+    let check = trc(&["check", netlist, "--world", world], "");
+    assert_eq!(run.code, 1, "{}", run.stderr);
+    assert_eq!(errors(&run.stderr), errors(&check.stderr), "{}", run.stderr);
+    assert!(
+        run.stderr.contains("did you mean `is_grabbing`"),
+        "{}",
+        run.stderr
+    );
+    assert!(!run.stderr.contains("-->"), "{}", run.stderr);
+}
+
 #[test]
 fn bad_world_file_is_located() {
     let dir = temp_dir("run-world");

@@ -23,7 +23,7 @@ pub struct EnvironmentChannel {
     pub optional: bool,
 }
 
-/// One field of a world's state snapshot, as traces show it.
+/// One field of an environment's state snapshot, as traces show it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum StateValue {
     Number(f64),
@@ -51,7 +51,7 @@ pub trait Environment {
     ) -> Result<(Self::Percept, InputKind), String>;
     /// The percept's current value.
     fn sense(&self, percept: Self::Percept) -> f64;
-    /// The world's action channels, in the order [`Environment::apply`] takes them.
+    /// The action channels, in the order [`Environment::apply`] takes them.
     fn channels(&self) -> &'static [EnvironmentChannel];
     /// Applies one tick's blended commands (one per channel) for `dt`;
     /// returns whether motion was blocked.

@@ -1,15 +1,16 @@
-//! Running a compiled EISA netlist against a world, tick by tick.
+//! Running a compiled EISA netlist against an environment, tick by tick.
 //!
 //! [`Runner::new`] binds the netlist to an [`Environment`] once ([`bind`]):
 //! every input to one of its percepts (by name and arguments, with a kind
-//! check) and every channel to one of its action channels. [`Runner::step`] then does one tick without
-//! string work or allocation: read the percepts, evaluate the circuit, route
-//! the blended commands to the world's channels, and — unless the goal holds —
-//! apply them for `dt`. [`run`] drives the loop and streams each tick to a
-//! [`trace::Sink`]; `docs/running.md` describes the loop and the formats.
+//! check) and every channel to one of its action channels. [`Runner::step`]
+//! then does one tick without string work or allocation: read the percepts,
+//! evaluate the circuit, route the blended commands to the environment's
+//! channels, and — unless the goal holds — apply them for `dt`. [`run`]
+//! drives the loop and streams each tick to a [`trace::Sink`];
+//! `docs/running.md` describes the loop and the formats.
 //!
-//! This crate does no file I/O: callers pass the netlist, the world and a
-//! `Write` sink.
+//! This crate does no file I/O: callers pass the netlist, the environment
+//! and a `Write` sink.
 
 pub mod bind;
 pub mod environment;
