@@ -16,7 +16,7 @@ const NO_GOAL: u8 = 3;
 
 pub fn run(args: &RunArgs) -> CmdResult {
     let options = args.eval.options();
-    let loaded = load_and_warn(
+    let mut loaded = load_and_warn(
         &args.program,
         args.entry.as_deref(),
         options.cut,
@@ -30,7 +30,9 @@ pub fn run(args: &RunArgs) -> CmdResult {
                 .map_err(|d| Failure::located(path.display().to_string(), &text, vec![d]))?
         }
     };
-    let uses = loaded.file.as_ref().map(trc_syntax::Uses::of);
+    // The index is all the run needs of the syntax tree, which goes now
+    // rather than stay in memory for the whole run.
+    let uses = loaded.file.take().map(|file| trc_syntax::Uses::of(&file));
     let mut runner = Runner::new(
         &loaded.netlist,
         BotworldEnvironment(world),
