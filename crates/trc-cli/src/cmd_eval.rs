@@ -11,8 +11,8 @@ use trc_eval::{EvalOptions, FastEvaluator};
 use trc_ir::Netlist;
 
 use crate::cli::EvalCmdArgs;
+use crate::failure::{CmdResult, Failure};
 use crate::program::{ignore_broken_pipe, load};
-use crate::{CmdResult, Failure};
 
 const STDIN: &str = "<stdin>";
 

@@ -1,51 +1,58 @@
-//! The interface between the runner and a simulated world, and Botworld's
-//! implementation of it.
+//! What a program runs against — an [`Environment`] — and Botworld's adapter
+//! to it, [`BotworldEnvironment`].
+//!
+//! One name per concept: `trc_botworld::World` is the simulator, which knows
+//! nothing of T-R programs or netlists; an `Environment` is whatever a
+//! netlist's percepts and channels are bound to (a simulator, a robot, a
+//! replay); the adapter that makes the simulator one is named after the trait
+//! it implements.
+//!
+//! A percept's kind is the netlist's [`InputKind`]: the environment says what
+//! it delivers in the netlist's terms, so binding compares like with like.
+//! Botworld has its own `PerceptKind` because it must not know the netlist's
+//! types; the adapter is the one place that maps one to the other.
 
 use trc_botworld::{Commands, PerceptArg, PerceptKind};
-use trc_ir::ArgValue;
+use trc_ir::{ArgValue, InputKind};
 
-/// The kind of value a percept delivers.
+/// One action channel of an environment.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Kind {
-    /// A truth value in [0, 1].
-    Truth,
-    /// Any finite number.
-    Number,
-}
-
-/// One action channel of a world.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct WorldChannel {
+pub struct EnvironmentChannel {
     pub name: &'static str,
     /// Shown in traces only when the program uses it (Botworld's `release`).
     pub optional: bool,
 }
 
-/// One field of a world's state snapshot, as traces show it.
+/// One field of an environment's state snapshot, as traces show it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum StateValue {
     Number(f64),
-    /// An index into [`World::labels`] (e.g. the name of the held bar).
+    /// An index into [`Environment::labels`] (e.g. the name of the held bar).
     Label(usize),
     /// Nothing (JSON `null`, an empty CSV cell, `-` in a table).
     Null,
 }
 
-/// A world a T-R program can run in. Everything with names happens once at
-/// binding time; the per-tick methods ([`World::sense`], [`World::apply`],
-/// [`World::snapshot`]) work on ids and indices only.
-pub trait World {
+/// What a T-R program runs against. Everything with names happens once at
+/// binding time (`crate::bind`); the per-tick methods
+/// ([`Environment::sense`], [`Environment::apply`],
+/// [`Environment::snapshot`]) work on ids and indices only.
+pub trait Environment {
     /// A resolved percept, cheap to copy.
     type Percept: Copy;
 
-    /// Every percept name the world knows (for "did you mean" hints).
-    fn percept_names(&self) -> Vec<&'static str>;
-    /// Resolves a percept with its arguments once. `Err` explains why.
-    fn bind_percept(&self, name: &str, args: &[ArgValue]) -> Result<(Self::Percept, Kind), String>;
+    /// Resolves a percept with its arguments once, with the kind of value it
+    /// delivers. `Err` explains why not, with "did you mean" hints: it is
+    /// the note of diagnostic T0010.
+    fn bind_percept(
+        &self,
+        name: &str,
+        args: &[ArgValue],
+    ) -> Result<(Self::Percept, InputKind), String>;
     /// The percept's current value.
     fn sense(&self, percept: Self::Percept) -> f64;
-    /// The world's action channels, in the order [`World::apply`] takes them.
-    fn channels(&self) -> &'static [WorldChannel];
+    /// The action channels, in the order [`Environment::apply`] takes them.
+    fn channels(&self) -> &'static [EnvironmentChannel];
     /// Applies one tick's blended commands (one per channel) for `dt`;
     /// returns whether motion was blocked.
     fn apply(&mut self, commands: &[f64]) -> bool;
@@ -55,28 +62,28 @@ pub trait World {
     fn state_fields(&self) -> &'static [&'static str];
     /// Names that [`StateValue::Label`] indexes; fixed for a run.
     fn labels(&self) -> Vec<String>;
-    /// Writes the current state, one value per [`World::state_fields`].
+    /// Writes the current state, one value per [`Environment::state_fields`].
     fn snapshot(&self, out: &mut [StateValue]);
 }
 
-/// Botworld as a runner world.
+/// The Botworld simulator as an [`Environment`].
 #[derive(Debug, Clone)]
-pub struct Botworld(pub trc_botworld::World);
+pub struct BotworldEnvironment(pub trc_botworld::World);
 
-const BOT_CHANNELS: [WorldChannel; 4] = [
-    WorldChannel {
+const BOT_CHANNELS: [EnvironmentChannel; 4] = [
+    EnvironmentChannel {
         name: "move",
         optional: false,
     },
-    WorldChannel {
+    EnvironmentChannel {
         name: "rotate",
         optional: false,
     },
-    WorldChannel {
+    EnvironmentChannel {
         name: "grab",
         optional: false,
     },
-    WorldChannel {
+    EnvironmentChannel {
         name: "release",
         optional: true,
     },
@@ -84,17 +91,14 @@ const BOT_CHANNELS: [WorldChannel; 4] = [
 
 const BOT_FIELDS: [&str; 4] = ["bot.x", "bot.y", "bot.heading", "bot.holding"];
 
-impl World for Botworld {
+impl Environment for BotworldEnvironment {
     type Percept = trc_botworld::PerceptId;
 
-    fn percept_names(&self) -> Vec<&'static str> {
-        trc_botworld::World::percept_names()
-            .iter()
-            .map(|(n, _)| *n)
-            .collect()
-    }
-
-    fn bind_percept(&self, name: &str, args: &[ArgValue]) -> Result<(Self::Percept, Kind), String> {
+    fn bind_percept(
+        &self,
+        name: &str,
+        args: &[ArgValue],
+    ) -> Result<(Self::Percept, InputKind), String> {
         let args: Vec<PerceptArg> = args
             .iter()
             .map(|a| match a {
@@ -106,8 +110,8 @@ impl World for Botworld {
         Ok((
             id,
             match kind {
-                PerceptKind::Truth => Kind::Truth,
-                PerceptKind::Numeric => Kind::Number,
+                PerceptKind::Truth => InputKind::Truth,
+                PerceptKind::Number => InputKind::Number,
             },
         ))
     }
@@ -116,7 +120,7 @@ impl World for Botworld {
         self.0.sense(percept)
     }
 
-    fn channels(&self) -> &'static [WorldChannel] {
+    fn channels(&self) -> &'static [EnvironmentChannel] {
         &BOT_CHANNELS
     }
 
