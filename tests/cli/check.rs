@@ -282,3 +282,31 @@ fn a_hard_condition_does_not_delay_compile_or_run() {
         assert!(!out.stderr.contains("T0002"), "{}", out.stderr);
     }
 }
+
+/// Whether `trc compile` runs the logic checks is decided by the program's
+/// size, not by a clock: a program past the work bound gets note T0009 and
+/// the same warnings on every run, however busy the machine.
+#[test]
+fn compile_checks_are_bounded_by_size_so_warnings_are_the_same_every_run() {
+    let dir = temp_dir("work_bound");
+    // 802 rules over ~4 800 gates: 3.8 M rule-gates, past the bound.
+    let mut text = String::from("main seq big {\n    g -> nil;\n");
+    for i in 0..800 {
+        text.push_str(&format!("    p{i} & x > {i} -> move;\n"));
+    }
+    text.push_str("    true -> rotate;\n}\n");
+    let program = dir.join("big.tr");
+    std::fs::write(&program, &text).expect("program");
+    let (p, out) = (
+        program.display().to_string(),
+        dir.join("big.ron").display().to_string(),
+    );
+    let first = trc(&["compile", &p, "-o", &out], "");
+    assert_eq!(first.code, 0, "{}", first.stderr);
+    assert!(first.stderr.contains("note[T0009]"), "{}", first.stderr);
+    assert!(first.stderr.contains("rule-gates"), "{}", first.stderr);
+    assert!(!first.stderr.contains("T0013"), "{}", first.stderr);
+    for _ in 0..2 {
+        assert_eq!(trc(&["compile", &p, "-o", &out], "").stderr, first.stderr);
+    }
+}

@@ -31,22 +31,40 @@ pub fn warnings(
 /// grow quadratically (docs/checks.md), and compiling must stay fast.
 pub const LOGIC_CHECKS_IN_COMPILE: usize = 1_000;
 
+/// ... and only while rules × gates stays within this: each query
+/// propagates through the whole encoded circuit, so this product is the
+/// checks' work. It is a size, not a clock, so that the same program always
+/// gets the same warnings. A release build on this project's 2-core machine
+/// checks about 30 M rule-gates a second (800 one-atom rules: 3.8 M in
+/// 0.11 s), so this keeps the checks near 0.07 s, with room for a machine a
+/// few times slower before `Budget::COMPILE`'s 0.2 s deadline, the backstop,
+/// cuts them short.
+pub const LOGIC_CHECK_WORK_IN_COMPILE: usize = 2_000_000;
+
 /// The warnings `trc compile` and `trc run` print: [`warnings`] within
 /// [`Budget::COMPILE`], or for a program of more than
-/// [`LOGIC_CHECKS_IN_COMPILE`] rules the lints and note T0009.
+/// [`LOGIC_CHECKS_IN_COMPILE`] rules or [`LOGIC_CHECK_WORK_IN_COMPILE`]
+/// rule-gates the lints and note T0009.
 pub fn compile_warnings(program: &Program<'_>, netlist: &Netlist, cut: f64) -> Vec<Diagnostic> {
-    if netlist.blocks.len() <= LOGIC_CHECKS_IN_COMPILE {
+    let rules = netlist.blocks.len();
+    let work = rules.saturating_mul(netlist.nodes.len());
+    if rules <= LOGIC_CHECKS_IN_COMPILE && work <= LOGIC_CHECK_WORK_IN_COMPILE {
         return warnings(program, netlist, cut, Budget::COMPILE);
     }
     let mut found = crate::lints::lints(program);
     sort(&mut found);
-    let mut note = Diagnostic::warning(format!(
-        "completeness and dead rules not checked: the program has {} rules, more than {}",
-        netlist.blocks.len(),
-        LOGIC_CHECKS_IN_COMPILE
-    ))
-    .with_code("T0009")
-    .with_help("run `trc check` for the full analysis (docs/checks.md says how long it takes)");
+    let why = if rules > LOGIC_CHECKS_IN_COMPILE {
+        format!("the program has {rules} rules, more than {LOGIC_CHECKS_IN_COMPILE}")
+    } else {
+        format!(
+            "the program's {rules} rules over {} gates are more than compile's checks take \
+             ({work} rule-gates, more than {LOGIC_CHECK_WORK_IN_COMPILE})",
+            netlist.nodes.len()
+        )
+    };
+    let mut note = Diagnostic::warning(format!("completeness and dead rules not checked: {why}"))
+        .with_code("T0009")
+        .with_help("run `trc check` for the full analysis (docs/checks.md says how long it takes)");
     note.severity = Severity::Note;
     found.push(note);
     found
