@@ -68,8 +68,8 @@ fn readable_line_without_json() {
         out.stdout
     );
     assert!(out.stdout.contains("ns/tick"), "{}", out.stdout);
-    // bar_grab.tr has 5 leaves: crisp mode tabulates it.
-    assert!(out.stdout.contains("(table plan)"), "{}", out.stdout);
+    // Where Cranelift compiles, a small program runs as machine code.
+    assert!(out.stdout.contains("(jit engine)"), "{}", out.stdout);
     let out = trc(
         &[
             "bench",
@@ -81,7 +81,7 @@ fn readable_line_without_json() {
         ],
         "",
     );
-    assert!(out.stdout.contains("(jit plan)"), "{}", out.stdout);
+    assert!(out.stdout.contains("(jit engine)"), "{}", out.stdout);
 }
 
 #[test]

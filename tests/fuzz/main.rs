@@ -244,7 +244,8 @@ fn program_case(seed: u64) -> Result<(), TestCaseError> {
                 .map_err(|e| TestCaseError::fail(format!("{e:?}\n{text}")))?;
             proptest::prop_assert_eq!(&back, &netlist);
             let mut e = trc_netlist::Evaluator::new(&netlist, Default::default());
-            e.eval(&vec![0.5; netlist.inputs.len()]);
+            let mut state = trc_netlist::State::new(&netlist);
+            trc_netlist::Engine::step(&mut e, &vec![0.5; netlist.inputs.len()], 0.0, &mut state);
             if netlist.blocks.len() <= 300 {
                 let found = trc_check::analyse(&netlist, 1.0);
                 located(&text, &found)?;

@@ -21,7 +21,9 @@ use std::process::{Command, Stdio};
 
 use proptest::test_runner::TestCaseError;
 use trc_netlist::ir::{InputKind, Netlist};
-use trc_netlist::{Blend, EvalOptions, Evaluator, FastEvaluator, Mode, TNorm};
+use trc_netlist::{
+    Blend, ChainEngine, Engine, EvalOptions, Evaluator, JitEngine, Mode, State, TNorm,
+};
 
 use crate::{Rng, cases, fuzz, located, mutate_with, root, seeds};
 
@@ -225,29 +227,40 @@ fn frame(rng: &mut Rng, netlist: &Netlist) -> Vec<f64> {
         .collect()
 }
 
-/// Evaluates `netlist` on legal frames with both evaluators: every degree in
-/// [0, 1], every command finite, the fast evaluator equal to the reference.
+/// Evaluates `netlist` on legal frames with the reference and every fast
+/// engine that accepts it: every degree in [0, 1], every command finite,
+/// every engine equal to the reference.
 fn evaluate(rng: &mut Rng, netlist: &Netlist, context: &str) -> Result<(), TestCaseError> {
     for _ in 0..4 {
         let options = options(rng);
         let inputs = frame(rng, netlist);
         let mut reference = Evaluator::new(netlist, options);
-        reference.eval(&inputs);
-        let mut fast = FastEvaluator::new(netlist, options);
-        fast.eval(&inputs);
-        for b in 0..netlist.blocks.len() as u32 {
-            let (r, f) = (reference.activation(b), fast.activation(b));
-            if !(0.0..=1.0).contains(&r) || r.to_bits() != f.to_bits() {
-                return Err(TestCaseError::fail(format!(
-                    "block {b}: reference {r}, fast {f} under {options:?} on {inputs:?}\n{context}"
-                )));
-            }
+        reference.step(&inputs, 0.0, &mut State::new(netlist));
+        let mut engines: Vec<Box<dyn Engine<'_> + '_>> =
+            vec![trc_netlist::engine(netlist, options)];
+        if let Some(jit) = JitEngine::new(netlist, options) {
+            engines.push(Box::new(jit));
         }
-        for (c, (r, f)) in reference.commands().iter().zip(fast.commands()).enumerate() {
-            if !r.is_finite() || r.to_bits() != f.to_bits() {
-                return Err(TestCaseError::fail(format!(
-                    "channel {c}: reference {r}, fast {f} under {options:?} on {inputs:?}\n{context}"
-                )));
+        if let Some(chain) = ChainEngine::new(netlist, options) {
+            engines.push(Box::new(chain));
+        }
+        for fast in &mut engines {
+            fast.step(&inputs, 0.0, &mut State::new(netlist));
+            let name = fast.name();
+            for b in 0..netlist.blocks.len() as u32 {
+                let (r, f) = (reference.activation(b), fast.activation(b));
+                if !(0.0..=1.0).contains(&r) || r.to_bits() != f.to_bits() {
+                    return Err(TestCaseError::fail(format!(
+                        "block {b}: reference {r}, {name} {f} under {options:?} on {inputs:?}\n{context}"
+                    )));
+                }
+            }
+            for (c, (r, f)) in reference.commands().iter().zip(fast.commands()).enumerate() {
+                if !r.is_finite() || r.to_bits() != f.to_bits() {
+                    return Err(TestCaseError::fail(format!(
+                        "channel {c}: reference {r}, {name} {f} under {options:?} on {inputs:?}\n{context}"
+                    )));
+                }
             }
         }
     }

@@ -20,7 +20,7 @@ use std::time::Instant;
 
 use trc_diagnostics::{Diagnostic, Severity, Span};
 use trc_netlist::Netlist;
-use trc_netlist::eval::{EvalOptions, Evaluator, Mode};
+use trc_netlist::eval::{Engine, EvalOptions, Evaluator, Mode, State};
 use trc_netlist::ir::{InputId, NodeId};
 
 pub use crate::logic::Budget;
@@ -146,7 +146,7 @@ fn no_rule_fires(
         ..EvalOptions::default()
     };
     let mut evaluator = Evaluator::new(netlist, options);
-    evaluator.eval(&frame);
+    evaluator.step(&frame, 0.0, &mut State::new(netlist));
     netlist.instances[index]
         .blocks
         .iter()

@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use clap::{Args, ValueEnum};
 use trc_netlist::interp::{Interpreter, NaiveCircuit, Tree};
-use trc_netlist::{EvalOptions, FastEvaluator, Mode, Netlist, frames};
+use trc_netlist::{EvalOptions, Mode, Netlist, State, frames};
 
 use crate::cli::EvalArgs;
 use crate::program::{
@@ -24,7 +24,8 @@ pub const DEFAULT_TICKS: u64 = 100_000;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Engine {
-    /// The compiled EISA netlist, by the fast evaluator (as `run` and `eval` use it).
+    /// The compiled EISA netlist, by the fastest engine that accepts it (as
+    /// `run` and `eval` use it).
     Netlist,
     /// A tree-walking interpreter over the program, as T-R systems run today.
     Interp,
@@ -95,13 +96,16 @@ pub fn run(args: &BenchArgs) -> CmdResult {
     let ring_len = frames::ring_len(&netlist);
     let ring = frames::frames(&netlist, ring_len, frames::SEED);
     let width = netlist.inputs.len();
-    let mut plan = None;
+    let mut engine = None;
     let nanos = match (args.engine, &program) {
         (Engine::Netlist, _) => {
-            let mut e = FastEvaluator::new(&netlist, options);
-            plan = Some(e.plan_name());
+            let mut e = trc_netlist::engine(&netlist, options);
+            let mut state = State::new(&netlist);
+            engine = Some(e.name());
+            // Time is not read by any construct yet; a constant keeps the
+            // tick what it is.
             time(args.ticks, &ring, width, |f| {
-                e.eval(f);
+                e.step(f, 0.0, &mut state);
                 e.commands()[..].first().copied().unwrap_or(0.0) + e.goal()
             })
         }
@@ -124,7 +128,7 @@ pub fn run(args: &BenchArgs) -> CmdResult {
         }
         (_, None) => unreachable!("a netlist file was refused above for this engine"),
     };
-    let mut line = report(args, &netlist, &options, nanos, plan);
+    let mut line = report(args, &netlist, &options, nanos, engine);
     line.push('\n');
     write_output(None, &line)?;
     Ok(ExitCode::SUCCESS)
@@ -145,14 +149,14 @@ fn time(ticks: u64, ring: &[f64], width: usize, mut tick: impl FnMut(&[f64]) -> 
     start.elapsed().as_nanos() as f64
 }
 
-/// The record; `plan` is the netlist engine's plan, named on the readable
-/// line only (the JSON record's fields are the contract's).
+/// The record; `engine` is the engine the netlist runs on, named on the
+/// readable line only (the JSON record's fields are the contract's).
 fn report(
     args: &BenchArgs,
     netlist: &Netlist,
     options: &EvalOptions,
     nanos: f64,
-    plan: Option<&str>,
+    engine: Option<&str>,
 ) -> String {
     let gates = netlist.gate_count();
     let ns_per_tick = nanos / args.ticks as f64;
@@ -180,7 +184,7 @@ fn report(
             args.ticks,
             1e9 / ns_per_tick.max(1e-9),
             gate_evals_per_sec,
-            plan.map_or(String::new(), |p| format!(" ({p} plan)"))
+            engine.map_or(String::new(), |e| format!(" ({e} engine)"))
         )
     }
 }

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use serde_json::{Map, Value};
 use trc_netlist::ir::Netlist;
 use trc_netlist::json_frame::{self, MAX_LINE_BYTES};
-use trc_netlist::{EvalOptions, FastEvaluator};
+use trc_netlist::{Engine, EvalOptions, State};
 
 use crate::cli::EvalCmdArgs;
 use crate::program::{ignore_broken_pipe, load};
@@ -19,6 +19,11 @@ const STDIN: &str = "<stdin>";
 /// How much of an over-long line an error shows: its start, enough to
 /// recognise it.
 const SHOWN_BYTES: usize = 80;
+
+/// Seconds between frames: a frame's time is its line index times this, the
+/// default of CONTRACT-2 §5's `--dt` (no flag and no `"time"` field yet,
+/// since nothing in the language reads time today).
+const FRAME_DT: f64 = 0.1;
 
 pub fn run(args: &EvalCmdArgs) -> CmdResult {
     let options = args.eval.options();
@@ -36,7 +41,8 @@ pub fn eval_stream(
     input: impl BufRead,
     mut output: impl Write,
 ) -> Result<(), Failure> {
-    let mut evaluator = FastEvaluator::new(netlist, options);
+    let mut evaluator = trc_netlist::engine(netlist, options);
+    let mut state = State::new(netlist);
     let mut values = vec![0.0; netlist.inputs.len()];
     let mut line = Vec::new();
     let mut input = input;
@@ -75,8 +81,9 @@ pub fn eval_stream(
         }
         json_frame::read_frame(netlist, text, &mut values)
             .map_err(|d| located(text.to_string(), line_no, d))?;
-        evaluator.eval(&values);
-        let record = result_line(netlist, &evaluator);
+        let time = (line_no - 1) as f64 * FRAME_DT;
+        evaluator.step(&values, time, &mut state);
+        let record = result_line(netlist, &*evaluator);
         let written = output
             .write_all(record.as_bytes())
             .and_then(|()| output.flush());
@@ -87,7 +94,7 @@ pub fn eval_stream(
 }
 
 /// `{"active":{...},"commands":{...}}` and a newline.
-fn result_line(netlist: &Netlist, evaluator: &FastEvaluator<'_>) -> String {
+fn result_line(netlist: &Netlist, evaluator: &dyn Engine<'_>) -> String {
     let mut active = Map::new();
     for (block, a) in evaluator.active() {
         active.insert(netlist.block_id(block).to_string(), json_number(a));

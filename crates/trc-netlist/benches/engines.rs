@@ -10,7 +10,7 @@ use std::hint::black_box;
 
 use divan::Bencher;
 use trc_netlist::interp::{Interpreter, NaiveCircuit, Tree};
-use trc_netlist::{EvalOptions, FastEvaluator, Mode, frames, resolve};
+use trc_netlist::{EvalOptions, Mode, State, frames, resolve};
 
 fn main() {
     divan::Divan::from_args()
@@ -56,10 +56,11 @@ fn tick(bencher: Bencher, text: &str, mode: Mode, engine: Engine) {
     };
     match engine {
         Engine::Netlist => {
-            let mut e = FastEvaluator::new(&netlist, options);
+            let mut e = trc_netlist::engine(&netlist, options);
+            let mut state = State::new(&netlist);
             bencher.bench_local(|| {
                 let f = next();
-                e.eval(&ring[f * w..][..w]);
+                e.step(&ring[f * w..][..w], 0.0, &mut state);
                 black_box(e.commands()[0]);
             });
         }

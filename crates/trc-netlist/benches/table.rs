@@ -14,7 +14,7 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use trc_netlist::interp::{Interpreter, NaiveCircuit, Tree};
-use trc_netlist::{EvalOptions, FastEvaluator, Mode, Strategy, TNorm, frames, resolve};
+use trc_netlist::{ChainEngine, Engine, EvalOptions, Mode, State, TNorm, engine, frames, resolve};
 
 const NAIVE_MAX_RULES: usize = 10_000;
 
@@ -85,11 +85,11 @@ struct Row {
     name: String,
     gates: usize,
     netlist: f64,
-    /// The plan `Auto` picked.
+    /// The engine [`engine`] picked.
     plan: &'static str,
-    /// `Auto`'s set-up (`FastEvaluator::new`: tables, tapes, machine code).
+    /// Its set-up ([`engine`]: tapes or machine code).
     setup: f64,
-    /// `Auto` without the JIT (`Strategy::NoJit`).
+    /// The chain engine: what runs without the JIT.
     nojit: f64,
     interp: f64,
     naive: Option<f64>,
@@ -105,26 +105,19 @@ fn engines(name: String, text: &str, rules: usize, options: EvalOptions) -> Row 
     let w = netlist.inputs.len();
     let frame = |i: usize| black_box(&ring[(i % ring_len) * w..][..w]);
     let start = Instant::now();
-    let mut fast = FastEvaluator::new(&netlist, options);
+    let mut fast = engine(&netlist, options);
     let setup = start.elapsed().as_nanos() as f64;
-    let plan = if fast.is_jit() {
-        "jit"
-    } else if fast.is_table() {
-        "table"
-    } else if fast.is_lazy() {
-        "lazy"
-    } else {
-        "chain"
-    };
-    let mut nojit = FastEvaluator::with_strategy(&netlist, options, Strategy::NoJit);
+    let plan = fast.name();
+    let mut nojit = ChainEngine::new(&netlist, options).expect("lowered");
+    let (mut state, mut nojit_state) = (State::new(&netlist), State::new(&netlist));
     let mut interp = Interpreter::new(&tree, options);
     let mut naive = (rules <= NAIVE_MAX_RULES).then(|| NaiveCircuit::new(&tree, options));
     let mut run_fast = |i: usize| {
-        fast.eval(frame(i));
+        fast.step(frame(i), 0.0, &mut state);
         black_box(fast.commands());
     };
     let mut run_nojit = |i: usize| {
-        nojit.eval(frame(i));
+        nojit.step(frame(i), 0.0, &mut nojit_state);
         black_box(nojit.commands());
     };
     let mut run_interp = |i: usize| {
@@ -159,7 +152,7 @@ fn engines(name: String, text: &str, rules: usize, options: EvalOptions) -> Row 
 fn print_rows(title: &str, rows: &[Row]) {
     println!("\n### {title}\n");
     println!(
-        "| program | gates | plan | set-up | netlist | no JIT | interp | naive | interp / netlist | naive / netlist | M gate evals/s |"
+        "| program | gates | engine | set-up | netlist | chain | interp | naive | interp / netlist | naive / netlist | M gate evals/s |"
     );
     println!("| --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
     for r in rows {
@@ -254,9 +247,10 @@ fn bar_grab_table() {
             ..EvalOptions::default()
         };
         // The native fn computes what the netlist computes.
-        let mut fast = FastEvaluator::new(&netlist, options);
+        let mut fast = engine(&netlist, options);
+        let mut state = fast.state();
         for i in 0..ring_len {
-            fast.eval(frame(i));
+            fast.step(frame(i), 0.0, &mut state);
             let want = match mode {
                 Mode::Crisp => support::native_crisp(frame(i), 1.0),
                 Mode::Fuzzy => support::native_fuzzy_min(frame(i)),
@@ -272,7 +266,7 @@ fn bar_grab_table() {
             }
         };
         let mut run_fast = |i: usize| {
-            fast.eval(frame(i));
+            fast.step(frame(i), 0.0, &mut state);
             black_box(fast.commands());
         };
         let mut interp = Interpreter::new(&tree, options);

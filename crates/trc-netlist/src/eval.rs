@@ -1,6 +1,10 @@
 //! Evaluating a netlist: crisp or fuzzy, with a choice of T-norm and blending.
 //!
-//! [`Evaluator`] is the reference evaluator: one pass over the gates in
+//! [`Engine`] is the one interface every evaluator implements: set up once
+//! from a validated netlist, then [`Engine::step`] per tick, with whatever
+//! survives a tick in a [`State`] the caller owns and passes in.
+//!
+//! [`Evaluator`] is the reference engine: one pass over the gates in
 //! topological order into a value buffer allocated once, then per-channel
 //! blending. It does no hashing or string work per tick.
 
@@ -150,7 +154,117 @@ impl EvalOptions {
     }
 }
 
-/// Evaluates one netlist tick after tick, reusing its buffers.
+/// What survives from one tick to the next: the values CONTRACT-2 §5 keeps
+/// per rule and per instance (the previous choice, the start of its stretch,
+/// step positions) and the memory registers.
+///
+/// The state is a value of its own, not part of an engine, so that one
+/// set-up can drive several controllers, a controller can be restarted by a
+/// fresh state, and a run can be replayed from a saved one. Its buffers
+/// have a fixed size, taken from the netlist when it is created, so that a
+/// step never allocates. No construct of the language needs state yet, so
+/// today it holds nothing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    /// One slot per persistent value of the netlist, in the order the
+    /// netlist numbers them.
+    slots: Box<[f64]>,
+}
+
+impl State {
+    /// The state before the first tick, sized for `netlist`.
+    pub fn new(netlist: &Netlist) -> State {
+        State {
+            slots: vec![0.0; state_slots(netlist)].into_boxed_slice(),
+        }
+    }
+
+    /// Whether this state was made for a netlist of `netlist`'s layout.
+    pub fn fits(&self, netlist: &Netlist) -> bool {
+        self.slots.len() == state_slots(netlist)
+    }
+}
+
+/// How many persistent values `netlist` has: none until the netlist carries
+/// CONTRACT-2 §5's persistence, timers or memory.
+fn state_slots(_netlist: &Netlist) -> usize {
+    0
+}
+
+/// One evaluator of a netlist: set up once from a validated netlist, then
+/// stepped tick after tick without allocating. `Send`, so a controller can
+/// run on a thread of its own.
+///
+/// A tick is, in order: every leaf from `inputs` (cut to 0 or 1 in crisp
+/// mode), every gate, each instance's EISA chain from its first rule
+/// (`A = T(E, K)`, `E' = T(E, ¬K)`), then the commands blended from the
+/// actions of the activated blocks in rule order; `state` is read during the
+/// tick and written at its end. The results of the last step are read with
+/// [`Engine::activation`], [`Engine::commands`] and [`Engine::goal`].
+pub trait Engine<'n>: Send {
+    /// The netlist the engine was set up for.
+    fn netlist(&self) -> &'n Netlist;
+
+    fn options(&self) -> EvalOptions;
+
+    /// The engine's name, as `trc bench` and the benches print it:
+    /// `reference`, `jit` or `chain`.
+    fn name(&self) -> &'static str;
+
+    /// The state before the first tick, for this engine's netlist.
+    fn state(&self) -> State {
+        State::new(self.netlist())
+    }
+
+    /// Evaluates one tick on `inputs` (one value per [`Netlist::inputs`],
+    /// already validated: truth values in [0, 1], numbers finite) at `time`
+    /// (seconds), reading and updating `state`, which must have been made
+    /// for this netlist ([`State::new`] or [`Engine::state`]).
+    fn step(&mut self, inputs: &[f64], time: f64, state: &mut State);
+
+    /// Block `block`'s activation in the last step.
+    fn activation(&self, block: BlockId) -> f64;
+
+    /// The blocks that can have activation > 0 in the last step, in block
+    /// order, when the engine knows them (a crisp walk records the rules it
+    /// fired); `None` for every block.
+    fn fired(&self) -> Option<&[u32]> {
+        None
+    }
+
+    /// The blended command of each channel, in [`Netlist::channels`] order.
+    fn commands(&self) -> &[f64];
+
+    /// The entry sequence's goal condition K1 (after the crisp cut).
+    fn goal(&self) -> f64;
+}
+
+impl<'n> dyn Engine<'n> + '_ {
+    /// Every block with activation > 0 in the last step, in rule order.
+    pub fn active(&self) -> impl Iterator<Item = (&'n EisaBlock, f64)> + '_ {
+        active(self)
+    }
+}
+
+/// Every block with activation > 0 in `engine`'s last step, in rule order.
+fn active<'a, 'n: 'a, E: Engine<'n> + ?Sized>(
+    engine: &'a E,
+) -> impl Iterator<Item = (&'n EisaBlock, f64)> + 'a {
+    let blocks = &engine.netlist().blocks;
+    let (sparse, dense) = match engine.fired() {
+        Some(fired) => (Some(fired.iter().map(|&b| b as usize)), None),
+        None => (None, Some(0..blocks.len())),
+    };
+    sparse
+        .into_iter()
+        .flatten()
+        .chain(dense.into_iter().flatten())
+        .map(move |b| (&blocks[b], engine.activation(b as BlockId)))
+        .filter(|(_, a)| *a > 0.0)
+}
+
+/// The reference engine: evaluates one netlist tick after tick, reusing its
+/// buffers.
 #[derive(Debug, Clone)]
 pub struct Evaluator<'n> {
     netlist: &'n Netlist,
@@ -174,17 +288,7 @@ impl<'n> Evaluator<'n> {
         }
     }
 
-    pub fn netlist(&self) -> &'n Netlist {
-        self.netlist
-    }
-
-    pub fn options(&self) -> EvalOptions {
-        self.options
-    }
-
-    /// Evaluates the circuit on `inputs` (one value per [`Netlist::inputs`],
-    /// already validated: truth values in [0, 1], numbers finite).
-    pub fn eval(&mut self, inputs: &[f64]) {
+    fn eval(&mut self, inputs: &[f64]) {
         let opts = self.options;
         let t = opts.tnorm;
         for (i, node) in self.netlist.nodes.iter().enumerate() {
@@ -248,28 +352,35 @@ impl<'n> Evaluator<'n> {
     pub fn value(&self, node: NodeId) -> f64 {
         self.values[node as usize]
     }
+}
 
-    /// Block `block`'s activation in the last evaluation.
-    pub fn activation(&self, block: BlockId) -> f64 {
+impl<'n> Engine<'n> for Evaluator<'n> {
+    fn netlist(&self) -> &'n Netlist {
+        self.netlist
+    }
+
+    fn options(&self) -> EvalOptions {
+        self.options
+    }
+
+    fn name(&self) -> &'static str {
+        "reference"
+    }
+
+    fn step(&mut self, inputs: &[f64], _time: f64, state: &mut State) {
+        debug_assert!(state.fits(self.netlist), "a state made for this netlist");
+        self.eval(inputs);
+    }
+
+    fn activation(&self, block: BlockId) -> f64 {
         self.values[self.netlist.blocks[block as usize].activate as usize]
     }
 
-    /// Every block with activation > 0, in rule order.
-    pub fn active(&self) -> impl Iterator<Item = (&'n EisaBlock, f64)> + '_ {
-        self.netlist
-            .blocks
-            .iter()
-            .map(|b| (b, self.values[b.activate as usize]))
-            .filter(|(_, a)| *a > 0.0)
-    }
-
-    /// The blended command of each channel, in [`Netlist::channels`] order.
-    pub fn commands(&self) -> &[f64] {
+    fn commands(&self) -> &[f64] {
         &self.commands
     }
 
-    /// The entry sequence's goal condition K1 (after the crisp cut).
-    pub fn goal(&self) -> f64 {
+    fn goal(&self) -> f64 {
         self.values[self.netlist.goal as usize]
     }
 }

@@ -1,114 +1,82 @@
-//! The fast evaluator: the netlist compiled once into tapes that a tick
-//! runs without allocation, hashing or strings.
+//! The fast engines: the netlist compiled once into machine code ([`JitEngine`])
+//! or into tapes that a tick runs without allocation, hashing or strings
+//! ([`ChainEngine`]), and [`engine`], which picks the fastest that accepts a
+//! netlist.
 //!
 //! Why a module here and not a crate of its own: the tapes are a private
 //! layout of [`Netlist`] with the same inputs and outputs as the reference
-//! [`Evaluator`](crate::Evaluator), and the two are kept equal by property
-//! tests in this crate. A separate crate would have to export the IR's
-//! internals for no user.
+//! [`Evaluator`], and the engines are kept equal by property tests in this
+//! crate. A separate crate would have to export the IR's internals for no
+//! user.
 //!
 //! The T-norm and the crisp cut are type and const parameters of every
 //! loop ([`Norm`], `CRISP`), so the six combinations are six monomorphised
 //! evaluators and the dispatch happens once per tick, not per gate.
 //!
-//! Five plans, chosen by [`Strategy`] (`Auto`: table, else JIT within its
-//! size bounds, else lazy in crisp mode and chain in fuzzy mode):
-//! - [`Strategy::Table`] (`table`): for crisp programs with at most
-//!   [`table::MAX_LEAVES`] leaves, the outputs of every combination of leaf
-//!   bits tabulated at set-up; a tick computes the bits (in machine code
-//!   where Cranelift compiles) and reads one entry.
-//! - [`Strategy::Jit`] (`jit`): the netlist compiled to machine code with
-//!   Cranelift: crisp walks as branches from rule to rule, fuzzy programs
-//!   as straight-line code (in chunks of blocks). Up to
-//!   [`AUTO_JIT_CRISP_GATES`], [`AUTO_JIT_FUZZY_MIN_GATES`] and
-//!   [`AUTO_JIT_FUZZY_GATES`] gates.
-//! - [`Strategy::Chain`] (`chain`): the conditions on the batched tape
-//!   (`batched`: struct-of-arrays, one tight loop per run of one
-//!   operation), then each instance's EISA chain as one fused loop carrying
-//!   the running enable and blending as it goes. Fuzzy programs past the
-//!   JIT's bound, and small crisp programs without it.
-//! - [`Strategy::Lazy`] (`lazy`): per rule a cone tape, walked top-down
-//!   until the running enable is 0 (in crisp mode: the first true rule);
-//!   inactive sub-sequences are skipped. Crisp programs past the JIT's
-//!   bound.
-//! - [`Strategy::Full`]: every gate on the batched tape, then the actions
-//!   blended from the Activate gates. What the others fall back to for a
-//!   hand-made netlist not in the shape `lower` produces (`shape`).
-//!
-//! [`Strategy::NoJit`] is `Auto` without generated code (the JIT, and the
-//! table's index compiled to a few compares): what a host Cranelift cannot
-//! compile for gets, and the bench's comparison.
+//! [`engine`] tries, in order:
+//! - [`JitEngine`]: the netlist compiled to machine code with Cranelift:
+//!   crisp walks as branches from rule to rule, fuzzy programs as
+//!   straight-line code (in chunks of blocks). Up to [`JIT_CRISP_GATES`],
+//!   [`JIT_FUZZY_MIN_GATES`] and [`JIT_FUZZY_GATES`] gates, and only where
+//!   Cranelift compiles for the host.
+//! - [`ChainEngine`]: the conditions on the batched tape (`batched`:
+//!   struct-of-arrays, one tight loop per run of one operation), then each
+//!   instance's EISA chain as one fused loop carrying the running enable and
+//!   blending as it goes. Programs past the JIT's bounds, or where it
+//!   declines.
+//! - [`Evaluator`], the reference, for a hand-made netlist not in the shape
+//!   `lower` produces (`shape`), which both fast engines rely on.
 
-use crate::eval::{Blend, EvalOptions, Mode, TNorm};
+use crate::eval::{Blend, Engine, EvalOptions, Evaluator, Mode, State, TNorm};
 use crate::ir::*;
 
 mod batched;
 mod chain;
 mod jit;
-mod lazy;
 mod shape;
-pub mod table;
 mod tape;
 
 use batched::Batched;
 use chain::Chain;
 use jit::Jit;
-use lazy::Lazy;
 use shape::Shape;
-use table::Table;
 
-/// `Auto` goes lazy in crisp mode from this many gates on (without the JIT).
-pub const AUTO_LAZY_GATES: usize = 64;
-
-/// `Auto` compiles crisp netlists to machine code up to this many gates
+/// [`engine`] compiles crisp netlists to machine code up to this many gates
 /// (≈ 33 000 rules). Compiling costs 10–17 µs per rule here, linear in
 /// the program; beyond this bound the set-up (0.3–0.5 s) is left to the
-/// lazy walk, which needs almost none.
-pub const AUTO_JIT_CRISP_GATES: usize = 200_000;
+/// chain engine, which needs almost none.
+pub const JIT_CRISP_GATES: usize = 200_000;
 
-/// `Auto` compiles fuzzy netlists to machine code up to this many gates
+/// [`engine`] compiles fuzzy netlists to machine code up to this many gates
 /// (≈ 3 300 rules; set-up ≈ 0.15 s) with the product and Łukasiewicz
 /// norms. Fuzzy code runs every gate, and theirs are a dozen instructions
 /// each (`a + b − ab`, and its exact 1 when either is 1), so past this size
-/// the code outgrows the caches and the chain plan's tight loops are faster
-/// (0.6× at 60 000 gates; 1.3–1.6× at 18 000; measured side by side with
-/// `Strategy::Jit` and `Strategy::NoJit`).
-pub const AUTO_JIT_FUZZY_GATES: usize = 20_000;
+/// the code outgrows the caches and the chain engine's tight loops are
+/// faster (measured side by side with `--bench table`).
+pub const JIT_FUZZY_GATES: usize = 20_000;
 
 /// ... and up to this many with the min norm, whose gates are one `minsd`
-/// or `maxsd` each: 1.5–1.9× the chain plan at 60 000 gates (10 000
-/// rules, set-up ≈ 0.3 s).
-pub const AUTO_JIT_FUZZY_MIN_GATES: usize = 100_000;
+/// or `maxsd` each, so the code stays ahead of the chain engine further.
+pub const JIT_FUZZY_MIN_GATES: usize = 100_000;
 
-/// How [`FastEvaluator`] walks the netlist.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Strategy {
-    /// In crisp mode `Table` where it applies; else `Jit` up to
-    /// [`AUTO_JIT_CRISP_GATES`], [`AUTO_JIT_FUZZY_MIN_GATES`] or
-    /// [`AUTO_JIT_FUZZY_GATES`] gates (when
-    /// Cranelift compiles for this host); else, in crisp mode, `Lazy` from
-    /// [`AUTO_LAZY_GATES`] gates on; else `Chain`.
-    #[default]
-    Auto,
-    /// Every gate on the tape, every tick.
-    Full,
-    /// Conditions on the tape, the EISA chains fused (falls back to `Full`
-    /// for a netlist not in the shape `lower` produces).
-    Chain,
-    /// Only the rules an instance's running enable reaches, in crisp mode
-    /// (falls back to `Full` likewise, and in fuzzy mode).
-    Lazy,
-    /// Crisp mode with at most [`table::MAX_LEAVES`] leaves: one table
-    /// lookup per tick (falls back to `Full` otherwise).
-    Table,
-    /// The netlist compiled to machine code (falls back to `Full` when
-    /// Cranelift cannot compile for this host, or for a netlist not in the
-    /// shape `lower` produces).
-    Jit,
-    /// `Auto` without generated code (neither the JIT nor the table's
-    /// compiled index): what `Auto` falls back to where Cranelift cannot
-    /// compile.
-    NoJit,
+/// The fastest engine that accepts `netlist` with `options`: the JIT within
+/// its size bounds, else the chain engine, else the reference (see the
+/// module's documentation).
+pub fn engine<'n>(netlist: &'n Netlist, options: EvalOptions) -> Box<dyn Engine<'n> + 'n> {
+    let bound = match options.tnorm {
+        _ if options.mode == Mode::Crisp => JIT_CRISP_GATES,
+        TNorm::Min => JIT_FUZZY_MIN_GATES,
+        _ => JIT_FUZZY_GATES,
+    };
+    if netlist.gate_count() <= bound
+        && let Some(jit) = JitEngine::new(netlist, options)
+    {
+        return Box::new(jit);
+    }
+    match ChainEngine::new(netlist, options) {
+        Some(chain) => Box::new(chain),
+        None => Box::new(Evaluator::new(netlist, options)),
+    }
 }
 
 /// A T-norm and its dual as a type, so the evaluation loop is monomorphised.
@@ -345,118 +313,104 @@ impl BlockOutputs {
     }
 }
 
+/// The netlist compiled to machine code with Cranelift (the `jit` module).
 #[derive(Debug, Clone)]
-enum Plan {
-    Full {
-        tape: Batched,
-        /// The slot carrying each block's activation.
-        activate: Vec<u32>,
-    },
-    Chain {
-        tape: Batched,
-        chain: Chain,
-        act: Vec<f64>,
-        enable: Vec<f64>,
-    },
-    Lazy(Lazy),
-    Table(Table),
-    Jit(Jit),
-}
-
-/// Evaluates one netlist tick after tick: a drop-in for
-/// [`Evaluator`](crate::Evaluator) (`eval`, `activation`, `active`,
-/// `commands`, `goal`) that allocates nothing after [`FastEvaluator::new`].
-#[derive(Debug, Clone)]
-pub struct FastEvaluator<'n> {
+pub struct JitEngine<'n> {
     netlist: &'n Netlist,
     options: EvalOptions,
-    plan: Plan,
-    /// The tape's slots (unused by the lazy plan, which has its own).
+    jit: Jit,
+    outputs: BlockOutputs,
+    blender: Blender,
+}
+
+impl<'n> JitEngine<'n> {
+    /// Compiles `netlist`, whatever its size; `None` when it is not in the
+    /// shape `lower` produces, too large for the code's offsets, or
+    /// Cranelift cannot compile for this host.
+    pub fn new(netlist: &'n Netlist, options: EvalOptions) -> Option<Self> {
+        let shape = Shape::of(netlist)?;
+        let jit = Jit::new(netlist, &shape, &options)?;
+        Some(JitEngine {
+            netlist,
+            options,
+            jit,
+            outputs: BlockOutputs::new(netlist),
+            blender: Blender::new(options.blend, netlist.channels.len()),
+        })
+    }
+}
+
+impl<'n> Engine<'n> for JitEngine<'n> {
+    fn netlist(&self) -> &'n Netlist {
+        self.netlist
+    }
+
+    fn options(&self) -> EvalOptions {
+        self.options
+    }
+
+    fn name(&self) -> &'static str {
+        "jit"
+    }
+
+    #[inline]
+    fn step(&mut self, inputs: &[f64], _time: f64, state: &mut State) {
+        debug_assert!(state.fits(self.netlist), "a state made for this netlist");
+        // Norm and mode are compiled into the code.
+        self.jit.run(inputs, &self.outputs, &mut self.blender);
+    }
+
+    #[inline]
+    fn activation(&self, block: BlockId) -> f64 {
+        self.jit.act[block as usize]
+    }
+
+    fn fired(&self) -> Option<&[u32]> {
+        self.jit.is_crisp().then(|| self.jit.fired())
+    }
+
+    #[inline]
+    fn commands(&self) -> &[f64] {
+        // The crisp walk records the blocks it fired and blends in Rust;
+        // fuzzy code blends as it goes.
+        if self.jit.is_crisp() {
+            self.blender.commands()
+        } else {
+            self.jit.commands()
+        }
+    }
+
+    #[inline]
+    fn goal(&self) -> f64 {
+        self.jit.goal()
+    }
+}
+
+/// The interpreted fast engine: the conditions on the batched tape, then
+/// each instance's EISA chain as one fused loop.
+#[derive(Debug, Clone)]
+pub struct ChainEngine<'n> {
+    netlist: &'n Netlist,
+    options: EvalOptions,
+    tape: Batched,
+    chain: Chain,
+    /// The tape's slots.
     values: Vec<f64>,
+    /// Each block's activation, and a padding entry that stays 0.
+    act: Vec<f64>,
+    /// Each instance's running enable.
+    enable: Vec<f64>,
+    /// The slot of the goal gate.
     goal: u32,
     outputs: BlockOutputs,
     blender: Blender,
 }
 
-impl<'n> FastEvaluator<'n> {
-    /// The `Auto` strategy.
-    pub fn new(netlist: &'n Netlist, options: EvalOptions) -> Self {
-        Self::with_strategy(netlist, options, Strategy::Auto)
-    }
-
-    pub fn with_strategy(netlist: &'n Netlist, options: EvalOptions, strategy: Strategy) -> Self {
-        let plan = Self::plan(netlist, &options, strategy).unwrap_or_else(|| {
-            let all: Vec<u32> = (0..netlist.nodes.len() as u32).collect();
-            let mut roots: Vec<u32> = netlist.blocks.iter().map(|b| b.activate).collect();
-            roots.push(netlist.goal);
-            let tape = Batched::new(&netlist.nodes, netlist.inputs.len(), &all, &roots, &options);
-            let activate = netlist
-                .blocks
-                .iter()
-                .map(|b| tape.slot(b.activate).expect("every gate has a slot"))
-                .collect();
-            Plan::Full { tape, activate }
-        });
-        let (values, goal) = match &plan {
-            Plan::Full { tape, .. } | Plan::Chain { tape, .. } => (
-                tape.values(),
-                tape.slot(netlist.goal).expect("the tape computes the goal"),
-            ),
-            Plan::Lazy(_) | Plan::Table(_) | Plan::Jit(_) => (Vec::new(), netlist.goal),
-        };
-        FastEvaluator {
-            netlist,
-            options,
-            plan,
-            values,
-            goal,
-            outputs: BlockOutputs::new(netlist),
-            blender: Blender::new(options.blend, netlist.channels.len()),
-        }
-    }
-
-    /// The plan `strategy` asks for, trying in turn the table, the JIT and
-    /// the interpreted walks; `None` for the full tape (asked for, or what
-    /// every other plan falls back to).
-    fn plan(netlist: &Netlist, options: &EvalOptions, strategy: Strategy) -> Option<Plan> {
-        let crisp = options.mode == Mode::Crisp;
-        if strategy == Strategy::Full {
-            return None;
-        }
-        if crisp && matches!(strategy, Strategy::Auto | Strategy::Table | Strategy::NoJit) {
-            let jit = strategy != Strategy::NoJit;
-            if let Some(table) = Table::new(netlist, options, jit) {
-                return Some(Plan::Table(table));
-            }
-        }
+impl<'n> ChainEngine<'n> {
+    /// Builds the tapes; `None` for a netlist not in the shape `lower`
+    /// produces.
+    pub fn new(netlist: &'n Netlist, options: EvalOptions) -> Option<Self> {
         let shape = Shape::of(netlist)?;
-        let gates = netlist.gate_count();
-        let jit_gates = match options.tnorm {
-            _ if crisp => AUTO_JIT_CRISP_GATES,
-            TNorm::Min => AUTO_JIT_FUZZY_MIN_GATES,
-            _ => AUTO_JIT_FUZZY_GATES,
-        };
-        let try_jit = match strategy {
-            Strategy::Auto => gates <= jit_gates,
-            Strategy::Jit => true,
-            _ => false,
-        };
-        if try_jit && let Some(jit) = Jit::new(netlist, &shape, options) {
-            return Some(Plan::Jit(jit));
-        }
-        let lazy = match strategy {
-            // Below a few dozen gates the walk's bookkeeping costs more than
-            // the gates it skips (measured on bar_grab.tr).
-            Strategy::Auto | Strategy::NoJit => crisp && gates >= AUTO_LAZY_GATES,
-            // Crisp only: where a fuzzy walk stops (the enable exactly 0),
-            // the circuit may compute −0 for a later rule, `T(−0, K)`.
-            Strategy::Lazy if crisp => true,
-            Strategy::Chain => false,
-            _ => return None,
-        };
-        if lazy {
-            return Lazy::new(netlist, shape, options).map(Plan::Lazy);
-        }
         let wants = Chain::wants(netlist, &shape)?;
         let mut roots = wants.roots.clone();
         roots.push(netlist.goal);
@@ -465,162 +419,76 @@ impl<'n> FastEvaluator<'n> {
             netlist.inputs.len(),
             &closure(&netlist.nodes, &roots),
             &roots,
-            options,
+            &options,
         );
         let chain = Chain::new(netlist, &shape, &wants, |g| {
             tape.slot(g)
                 .expect("the tape computes every gate the chain reads")
         });
-        Some(Plan::Chain {
+        Some(ChainEngine {
+            netlist,
+            options,
+            values: tape.values(),
+            goal: tape.slot(netlist.goal).expect("the tape computes the goal"),
             act: vec![0.0; netlist.blocks.len() + 1],
             enable: vec![0.0; netlist.instances.len()],
             tape,
             chain,
+            outputs: BlockOutputs::new(netlist),
+            blender: Blender::new(options.blend, netlist.channels.len()),
         })
-    }
-
-    pub fn netlist(&self) -> &'n Netlist {
-        self.netlist
-    }
-
-    pub fn options(&self) -> EvalOptions {
-        self.options
-    }
-
-    /// Whether the lazy strategy is in use.
-    pub fn is_lazy(&self) -> bool {
-        matches!(self.plan, Plan::Lazy(_))
-    }
-
-    /// Whether the table strategy is in use.
-    pub fn is_table(&self) -> bool {
-        matches!(self.plan, Plan::Table(_))
-    }
-
-    /// The plan in use: `table`, `jit`, `lazy`, `chain` or `full`.
-    pub fn plan_name(&self) -> &'static str {
-        match self.plan {
-            Plan::Full { .. } => "full",
-            Plan::Chain { .. } => "chain",
-            Plan::Lazy(_) => "lazy",
-            Plan::Table(_) => "table",
-            Plan::Jit(_) => "jit",
-        }
-    }
-
-    /// Whether the netlist runs as generated machine code.
-    pub fn is_jit(&self) -> bool {
-        matches!(self.plan, Plan::Jit(_))
-    }
-
-    /// Whether the chain strategy is in use.
-    pub fn is_chained(&self) -> bool {
-        matches!(self.plan, Plan::Chain { .. })
-    }
-
-    /// Evaluates the circuit on `inputs` (one value per [`Netlist::inputs`],
-    /// already validated: truth values in [0, 1], numbers finite).
-    pub fn eval(&mut self, inputs: &[f64]) {
-        assert!(
-            inputs.len() >= self.netlist.inputs.len(),
-            "one value per netlist input"
-        );
-        // The table knows no norm: no dispatch for the cheapest tick.
-        match &mut self.plan {
-            Plan::Table(table) => return table.run(inputs, self.options.cut),
-            // Norm and mode are compiled into the code.
-            Plan::Jit(jit) => return jit.run(inputs, &self.outputs, &mut self.blender),
-            _ => {}
-        }
-        let opts = self.options;
-        dispatch!(opts, |N, CRISP| self.run::<N, CRISP>(inputs));
     }
 
     #[inline(always)]
     fn run<N: Norm, const CRISP: bool>(&mut self, inputs: &[f64]) {
-        let FastEvaluator {
-            netlist,
-            options,
-            plan,
-            values,
-            outputs,
-            blender,
-            ..
-        } = self;
-        let threshold = options.cut;
-        match plan {
-            Plan::Full { tape, activate } => {
-                tape.exec::<N, CRISP>(inputs, values, threshold);
-                blender.start();
-                for out in &netlist.actions {
-                    let a = values[activate[out.block as usize] as usize];
-                    blender.add(out.channel as usize, a, out.value);
-                }
-                blender.finish();
-            }
-            Plan::Chain {
-                tape,
-                chain,
-                act,
-                enable,
-            } => {
-                tape.exec::<N, CRISP>(inputs, values, threshold);
-                chain.run::<N>(values, act, enable, outputs, blender);
-            }
-            Plan::Lazy(lazy) => lazy.run::<N, CRISP>(inputs, threshold, outputs, blender),
-            Plan::Table(table) => table.run(inputs, threshold),
-            Plan::Jit(jit) => jit.run(inputs, outputs, blender),
-        }
+        self.tape
+            .exec::<N, CRISP>(inputs, &mut self.values, self.options.cut);
+        self.chain.run::<N>(
+            &self.values,
+            &mut self.act,
+            &mut self.enable,
+            &self.outputs,
+            &mut self.blender,
+        );
+    }
+}
+
+impl<'n> Engine<'n> for ChainEngine<'n> {
+    fn netlist(&self) -> &'n Netlist {
+        self.netlist
     }
 
-    /// Block `block`'s activation in the last evaluation.
+    fn options(&self) -> EvalOptions {
+        self.options
+    }
+
+    fn name(&self) -> &'static str {
+        "chain"
+    }
+
+    fn step(&mut self, inputs: &[f64], _time: f64, state: &mut State) {
+        assert!(
+            inputs.len() >= self.netlist.inputs.len(),
+            "one value per netlist input"
+        );
+        debug_assert!(state.fits(self.netlist), "a state made for this netlist");
+        let opts = self.options;
+        dispatch!(opts, |N, CRISP| self.run::<N, CRISP>(inputs));
+    }
+
     #[inline]
-    pub fn activation(&self, block: BlockId) -> f64 {
-        match &self.plan {
-            Plan::Full { activate, .. } => self.values[activate[block as usize] as usize],
-            Plan::Chain { act, .. } => act[block as usize],
-            Plan::Lazy(lazy) => lazy.act[block as usize],
-            Plan::Table(table) => table.activation(block),
-            Plan::Jit(jit) => jit.act[block as usize],
-        }
+    fn activation(&self, block: BlockId) -> f64 {
+        self.act[block as usize]
     }
 
-    /// Every block with activation > 0, in rule order.
-    pub fn active(&self) -> impl Iterator<Item = (&'n EisaBlock, f64)> + '_ {
-        let blocks = &self.netlist.blocks;
-        let (sparse, dense) = match &self.plan {
-            Plan::Lazy(lazy) => (Some(lazy.active.iter()), None),
-            Plan::Jit(jit) if jit.is_crisp() => (Some(jit.fired().iter()), None),
-            _ => (None, Some(0..blocks.len())),
-        };
-        sparse
-            .into_iter()
-            .flatten()
-            .map(|&b| b as usize)
-            .chain(dense.into_iter().flatten())
-            .map(move |b| (&blocks[b], self.activation(b as BlockId)))
-            .filter(|(_, a)| *a > 0.0)
-    }
-
-    /// The blended command of each channel, in [`Netlist::channels`] order.
     #[inline]
-    pub fn commands(&self) -> &[f64] {
-        match &self.plan {
-            Plan::Table(table) => table.commands(),
-            Plan::Jit(jit) if !jit.is_crisp() => jit.commands(),
-            _ => self.blender.commands(),
-        }
+    fn commands(&self) -> &[f64] {
+        self.blender.commands()
     }
 
-    /// The entry sequence's goal condition K1 (after the crisp cut).
     #[inline]
-    pub fn goal(&self) -> f64 {
-        match &self.plan {
-            Plan::Lazy(lazy) => lazy.goal(self.goal),
-            Plan::Table(table) => table.goal(),
-            Plan::Jit(jit) => jit.goal(),
-            _ => self.values[self.goal as usize],
-        }
+    fn goal(&self) -> f64 {
+        self.values[self.goal as usize]
     }
 }
 

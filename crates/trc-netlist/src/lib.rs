@@ -2,7 +2,8 @@
 //!
 //! Phases, in order: [`resolve`] (names, arity, recursion, entry) ->
 //! [`lower`] (instances, EISA blocks, hash-consed gates) -> [`eval`]
-//! (crisp or fuzzy, T-norms, blending). [`naive`] evaluates the naive
+//! (one [`Engine`] interface: crisp or fuzzy, T-norms, blending; the
+//! reference and the [`fast`] engines). [`naive`] evaluates the naive
 //! semantic circuit straight from the syntax tree, as an oracle for tests and
 //! a baseline for benchmarks.
 //!
@@ -20,8 +21,8 @@ pub mod lower;
 pub mod naive;
 pub mod resolve;
 
-pub use eval::{Blend, EvalOptions, Evaluator, Mode, TNorm};
-pub use fast::{FastEvaluator, Strategy};
+pub use eval::{Blend, Engine, EvalOptions, Evaluator, Mode, State, TNorm};
+pub use fast::{ChainEngine, JitEngine, engine};
 pub use ir::Netlist;
 pub use trc_diagnostics::Diagnostic;
 

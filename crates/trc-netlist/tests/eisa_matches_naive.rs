@@ -14,7 +14,7 @@ mod common;
 
 use common::{Gen, frame};
 use proptest::prelude::*;
-use trc_netlist::{Blend, EvalOptions, Evaluator, Mode, TNorm, naive, resolve};
+use trc_netlist::{Blend, Engine, EvalOptions, Evaluator, Mode, State, TNorm, naive, resolve};
 
 fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
     let mut g = Gen::new(seed);
@@ -34,7 +34,7 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
     let mut evaluator = Evaluator::new(&netlist, options);
     for _ in 0..4 {
         let (values, map) = frame(&mut g.rng, &netlist);
-        evaluator.eval(&values);
+        evaluator.step(&values, 0.0, &mut State::new(&netlist));
         let expected = naive::activations(&program, &map, &options)
             .map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
         prop_assert_eq!(expected.len(), netlist.blocks.len(), "rule count\n{}", text);
@@ -122,8 +122,8 @@ fn the_papers_fuzzy_example() {
             ..EvalOptions::default()
         };
         let mut e = Evaluator::new(&netlist, options);
-        e.eval(&values);
-        let active: Vec<(String, f64)> = e
+        e.step(&values, 0.0, &mut State::new(&netlist));
+        let active: Vec<(String, f64)> = (&e as &dyn Engine)
             .active()
             .map(|(b, a)| (netlist.block_id(b).to_string(), a))
             .collect();

@@ -2,8 +2,9 @@
 //!
 //! Over the same random programs and frames as `eisa_matches_naive` (crisp,
 //! crisp with a lower cut, and fuzzy with all three T-norms, every blend):
-//! the fast evaluator with each strategy gives every rule's activation, every
-//! command and the goal equal to the reference's to the bit; the
+//! the fast engines (the JIT, the chain engine, and what [`engine`] picks)
+//! give every rule's activation, every command and the goal equal to the
+//! reference's to the bit; the
 //! tree-walking interpreter and the naive figure-2b circuit within 1e-9
 //! (but for max-blended channels whose best contributions tie within
 //! rounding, where they may pick another rule).
@@ -13,8 +14,10 @@ mod common;
 use common::{Gen, frame};
 use proptest::prelude::*;
 use trc_netlist::interp::{Interpreter, NaiveCircuit, Tree};
-use trc_netlist::ir::Node;
-use trc_netlist::{Blend, EvalOptions, Evaluator, FastEvaluator, Mode, Strategy, TNorm, resolve};
+use trc_netlist::{
+    Blend, ChainEngine, Engine, EvalOptions, Evaluator, JitEngine, Mode, State, TNorm, engine,
+    resolve,
+};
 
 const TOLERANCE: f64 = 1e-9;
 
@@ -46,56 +49,30 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
         cut,
     };
     let mut reference = Evaluator::new(&netlist, options);
-    let mut auto = FastEvaluator::new(&netlist, options);
-    let mut full = FastEvaluator::with_strategy(&netlist, options, Strategy::Full);
-    let mut lazy = FastEvaluator::with_strategy(&netlist, options, Strategy::Lazy);
-    let mut chain = FastEvaluator::with_strategy(&netlist, options, Strategy::Chain);
-    let mut table = FastEvaluator::with_strategy(&netlist, options, Strategy::Table);
-    let mut jit = FastEvaluator::with_strategy(&netlist, options, Strategy::Jit);
-    let mut nojit = FastEvaluator::with_strategy(&netlist, options, Strategy::NoJit);
-    let leaves = netlist
-        .nodes
-        .iter()
-        .filter(|n| matches!(n, Node::Percept(_) | Node::Member(..) | Node::Cmp(..)))
-        .count();
-    prop_assert_eq!(
-        table.is_table(),
-        mode == Mode::Crisp && leaves <= trc_netlist::fast::table::MAX_LEAVES
-    );
+    let mut auto = engine(&netlist, options);
+    let chain = ChainEngine::new(&netlist, options);
     prop_assert!(
-        chain.is_chained(),
+        chain.is_some(),
         "a compiled netlist's chains can be fused\n{}",
         text
     );
-    prop_assert_eq!(
-        lazy.is_lazy(),
-        mode == Mode::Crisp,
-        "a compiled netlist has the EISA shape (lazy: crisp only)\n{}",
-        text
-    );
+    let jit = JitEngine::new(&netlist, options);
     prop_assert!(
-        jit.is_jit(),
+        jit.is_some(),
         "a compiled netlist compiles to code\n{}",
         text
     );
-    prop_assert_eq!(auto.is_table(), table.is_table());
-    prop_assert_eq!(auto.is_jit(), !table.is_table());
-    prop_assert_eq!(nojit.is_table(), table.is_table());
-    prop_assert_eq!(
-        nojit.is_lazy(),
-        mode == Mode::Crisp
-            && !table.is_table()
-            && netlist.gate_count() >= trc_netlist::fast::AUTO_LAZY_GATES
-    );
+    prop_assert_eq!(auto.name(), "jit");
+    let (mut chain, mut jit) = (chain.unwrap(), jit.unwrap());
+    let mut state = State::new(&netlist);
     let mut interp = Interpreter::new(&tree, options);
     let mut naive = NaiveCircuit::new(&tree, options);
     for _ in 0..4 {
         let (values, map) = frame(&mut g.rng, &netlist);
-        reference.eval(&values);
-        for fast in [
-            &mut auto, &mut full, &mut lazy, &mut chain, &mut table, &mut jit, &mut nojit,
-        ] {
-            fast.eval(&values);
+        reference.step(&values, 0.0, &mut state);
+        let fast: [&mut dyn Engine; 3] = [&mut *auto, &mut chain, &mut jit];
+        for fast in fast {
+            fast.step(&values, 0.0, &mut state);
         }
         interp.eval(&values);
         naive.eval(&values);
@@ -104,12 +81,8 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
             let want = reference.activation(b as u32);
             let got = [
                 ("fast auto", auto.activation(b as u32)),
-                ("fast full", full.activation(b as u32)),
-                ("fast lazy", lazy.activation(b as u32)),
                 ("fast chain", chain.activation(b as u32)),
-                ("fast table", table.activation(b as u32)),
                 ("fast jit", jit.activation(b as u32)),
-                ("fast nojit", nojit.activation(b as u32)),
                 ("interp", interp.activation(b as u32)),
                 ("naive", naive.activation(b as u32)),
             ];
@@ -148,14 +121,10 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
                 .len()
                 > 1
         };
-        let all: [(&str, &[f64]); 9] = [
+        let all: [(&str, &[f64]); 5] = [
             ("fast auto", auto.commands()),
-            ("fast full", full.commands()),
-            ("fast lazy", lazy.commands()),
             ("fast chain", chain.commands()),
-            ("fast table", table.commands()),
             ("fast jit", jit.commands()),
-            ("fast nojit", nojit.commands()),
             ("interp", interp.commands()),
             ("naive", naive.commands()),
         ];
@@ -177,7 +146,9 @@ fn check(seed: u64, mode: Mode, tnorm: TNorm) -> Result<(), TestCaseError> {
                 );
             }
         }
-        for fast in [&auto, &full, &lazy, &chain, &table, &jit, &nojit] {
+        let reference: &dyn Engine = &reference;
+        let fast: [&dyn Engine; 3] = [&*auto, &chain, &jit];
+        for fast in fast {
             prop_assert_eq!(
                 fast.goal().to_bits(),
                 reference.goal().to_bits(),
@@ -252,9 +223,10 @@ proptest! {
 }
 
 /// A hand-edited netlist whose blocks are not chained as lowering chains them
-/// still evaluates correctly: the lazy and chain strategies decline it.
+/// still evaluates correctly: the fast engines decline it, and [`engine`]
+/// falls back to the reference.
 #[test]
-fn lazy_declines_a_netlist_of_another_shape() {
+fn fast_engines_decline_a_netlist_of_another_shape() {
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../programs/bar_grab.tr"
@@ -264,22 +236,22 @@ fn lazy_declines_a_netlist_of_another_shape() {
     // Rule 3 enabled by rule 1's quelch: skips rule 2's squelch.
     netlist.blocks[2].enable = netlist.blocks[0].quelch;
     let options = EvalOptions::default();
-    let mut lazy = FastEvaluator::with_strategy(&netlist, options, Strategy::Lazy);
-    assert!(!lazy.is_lazy());
-    let mut chain = FastEvaluator::with_strategy(&netlist, options, Strategy::Chain);
-    assert!(!chain.is_chained());
-    // What they fall back to computes the hand-edited circuit, as the reference does.
+    assert!(ChainEngine::new(&netlist, options).is_none());
+    assert!(JitEngine::new(&netlist, options).is_none());
+    let mut auto = engine(&netlist, options);
+    assert_eq!(auto.name(), "reference");
+    // What they fall back to computes the hand-edited circuit, as a fresh
+    // reference does.
     let mut reference = Evaluator::new(&netlist, options);
+    let mut state = State::new(&netlist);
     let width = netlist.inputs.len();
     let ring = trc_netlist::frames::frames(&netlist, 64, trc_netlist::frames::SEED);
     for frame in ring.chunks(width) {
-        reference.eval(frame);
-        for fast in [&mut lazy, &mut chain] {
-            fast.eval(frame);
-            assert_eq!(fast.commands(), reference.commands());
-            for b in 0..netlist.blocks.len() as u32 {
-                assert_eq!(fast.activation(b), reference.activation(b));
-            }
+        reference.step(frame, 0.0, &mut state);
+        auto.step(frame, 0.0, &mut state);
+        assert_eq!(auto.commands(), reference.commands());
+        for b in 0..netlist.blocks.len() as u32 {
+            assert_eq!(auto.activation(b), reference.activation(b));
         }
     }
 }
@@ -291,17 +263,20 @@ fn lazy_declines_a_netlist_of_another_shape() {
 fn matches_reference(
     netlist: &trc_netlist::Netlist,
     options: EvalOptions,
-    fast: &mut FastEvaluator,
+    fast: &mut dyn Engine,
     frames: usize,
     deep: u32,
 ) -> usize {
     let mut reference = Evaluator::new(netlist, options);
+    let reference: &mut dyn Engine = &mut reference;
+    let (mut state, mut fast_state) = (State::new(netlist), fast.state());
     let mut rng = common::Rng(7);
     let mut reached = 0;
     for f in 0..frames {
         let (values, _) = frame(&mut rng, netlist);
-        reference.eval(&values);
-        fast.eval(&values);
+        let time = f as f64 * 0.1;
+        reference.step(&values, time, &mut state);
+        fast.step(&values, time, &mut fast_state);
         let ctx = format!("{options:?}, frame {f}");
         for b in 0..netlist.blocks.len() as u32 {
             assert_eq!(
@@ -382,8 +357,7 @@ fn jit_matches_reference_on_long_sequences() {
     text.push_str("    true -> nil;\n}\n");
     let netlist = trc_netlist::compile(&text, None).expect("compiles");
     for options in every_option() {
-        let mut jit = FastEvaluator::with_strategy(&netlist, options, Strategy::Jit);
-        assert!(jit.is_jit(), "{options:?}");
+        let mut jit = JitEngine::new(&netlist, options).expect("compiles to code");
         // Block 128 is past the second group of the entry's 301 rules.
         let reached = matches_reference(&netlist, options, &mut jit, 300, 128);
         assert!(
@@ -425,7 +399,8 @@ fn on_stack(bytes: usize, f: impl FnOnce() + Send) {
 }
 
 /// Sub-sequences nested hundreds deep: compiled up to the depth bound (the
-/// code calls itself once per level), evaluated by the lazy walk beyond it.
+/// code calls itself once per level), evaluated by the chain engine beyond
+/// it.
 #[test]
 fn jit_handles_deep_nesting() {
     for (levels, compiled) in [(200, true), (300, false)] {
@@ -434,17 +409,23 @@ fn jit_handles_deep_nesting() {
         });
         let netlist = trc_netlist::compile(&text, None).expect("compiles");
         let options = EvalOptions::default();
-        let mut jit = FastEvaluator::with_strategy(&netlist, options, Strategy::Jit);
-        assert_eq!(jit.is_jit(), compiled, "{levels} levels");
+        let jit = JitEngine::new(&netlist, options);
+        assert_eq!(jit.is_some(), compiled, "{levels} levels");
         let deep = netlist.blocks.len() as u32 - 4;
-        let reached = matches_reference(&netlist, options, &mut jit, 200, deep);
+        if let Some(mut jit) = jit {
+            let reached = matches_reference(&netlist, options, &mut jit, 200, deep);
+            assert!(
+                reached >= 10,
+                "{levels} levels: {reached} frames reached the bottom"
+            );
+        }
+        let mut auto = engine(&netlist, options);
+        assert_eq!(auto.name(), if compiled { "jit" } else { "chain" });
+        let reached = matches_reference(&netlist, options, &mut *auto, 200, deep);
         assert!(
             reached >= 10,
             "{levels} levels: {reached} frames reached the bottom"
         );
-        let mut auto = FastEvaluator::new(&netlist, options);
-        assert_eq!(auto.is_jit(), compiled);
-        matches_reference(&netlist, options, &mut auto, 50, 0);
     }
 }
 
@@ -468,21 +449,21 @@ fn jit_deep_nesting_fits_a_small_stack() {
     });
     let netlist = trc_netlist::compile(&text, None).expect("compiles");
     let options = EvalOptions::default();
-    let mut jit = FastEvaluator::with_strategy(&netlist, options, Strategy::Jit);
-    assert!(jit.is_jit());
+    let mut jit = JitEngine::new(&netlist, options).expect("compiles to code");
+    let mut state = jit.state();
     // Every percept 0: no rule but each level's last fires, so every tick
     // walks all 250 levels.
     let zeros = vec![0.0; netlist.inputs.len()];
     let bottom = netlist.blocks.len() as u32 - 1;
     on_stack(512 * 1024, || {
-        jit.eval(&zeros);
+        jit.step(&zeros, 0.0, &mut state);
         assert_eq!(jit.activation(bottom), 1.0);
     });
 }
 
 /// Rules with big conditions nested deep need big stack frames in generated
-/// code: whatever plan `Auto` takes for them (code within its stack budget,
-/// or an interpreted walk), a tick runs on a 384 KiB thread and computes the
+/// code: whatever engine [`engine`] picks for them (code within its stack
+/// budget, or the chain engine), a tick runs on a 384 KiB thread and computes the
 /// reference's results.
 #[test]
 fn big_frames_nested_deep_fit_a_small_stack() {
@@ -503,10 +484,11 @@ fn big_frames_nested_deep_fit_a_small_stack() {
             ..EvalOptions::default()
         };
         let mut reference = Evaluator::new(&netlist, options);
-        let mut auto = FastEvaluator::new(&netlist, options);
+        let mut auto = engine(&netlist, options);
+        let mut state = State::new(&netlist);
         let zeros = vec![0.0; netlist.inputs.len()];
-        reference.eval(&zeros);
-        on_stack(384 * 1024, || auto.eval(&zeros));
+        reference.step(&zeros, 0.0, &mut state);
+        on_stack(384 * 1024, || auto.step(&zeros, 0.0, &mut state));
         let bottom = netlist.blocks.len() as u32 - 1;
         assert_eq!(reference.activation(bottom), 1.0, "{mode:?}");
         for b in 0..netlist.blocks.len() as u32 {
@@ -521,10 +503,10 @@ fn big_frames_nested_deep_fit_a_small_stack() {
 
 /// A rule whose condition has tens of thousands of gates would be one huge
 /// function, whose compile time grows faster than its size: the JIT
-/// declines it, and `Auto` runs the interpreted plan, with the reference's
+/// declines it, and [`engine`] picks the chain engine, with the reference's
 /// results.
 #[test]
-fn huge_conditions_are_left_to_the_interpreted_plans() {
+fn huge_conditions_are_left_to_the_chain_engine() {
     let terms: Vec<String> = (0..12_000)
         .map(|i| format!("somewhat p{}", i % 3_000))
         .collect();
@@ -538,11 +520,93 @@ fn huge_conditions_are_left_to_the_interpreted_plans() {
             mode,
             ..EvalOptions::default()
         };
-        let mut jit = FastEvaluator::with_strategy(&netlist, options, Strategy::Jit);
-        assert!(!jit.is_jit(), "{mode:?}");
-        let mut auto = FastEvaluator::new(&netlist, options);
-        assert!(!auto.is_jit(), "{mode:?}");
-        matches_reference(&netlist, options, &mut auto, 20, 0);
-        matches_reference(&netlist, options, &mut jit, 20, 0);
+        assert!(JitEngine::new(&netlist, options).is_none(), "{mode:?}");
+        let mut auto = engine(&netlist, options);
+        assert_eq!(auto.name(), "chain", "{mode:?}");
+        matches_reference(&netlist, options, &mut *auto, 20, 0);
+    }
+}
+
+/// Every engine on bar_grab.tr, in every combination of options.
+fn every_engine<'n>(
+    netlist: &'n trc_netlist::Netlist,
+    options: EvalOptions,
+) -> Vec<Box<dyn Engine<'n> + 'n>> {
+    vec![
+        Box::new(Evaluator::new(netlist, options)),
+        Box::new(ChainEngine::new(netlist, options).expect("lowered")),
+        Box::new(JitEngine::new(netlist, options).expect("compiles to code")),
+    ]
+}
+
+/// What a controller's outputs were on one tick, to the bit.
+fn outputs(e: &dyn Engine) -> Vec<u64> {
+    let n = e.netlist().blocks.len() as u32;
+    (0..n)
+        .map(|b| e.activation(b))
+        .chain(e.commands().iter().copied())
+        .chain([e.goal()])
+        .map(f64::to_bits)
+        .collect()
+}
+
+/// A tick's state is an explicit value: two controllers on one netlist,
+/// each with its own state, stepped in alternation on different frames,
+/// give what each gives alone; one engine alternating between two states
+/// does too; and a fresh state makes a used engine act as a fresh one.
+#[test]
+fn state_is_an_explicit_value() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../programs/bar_grab.tr"
+    ))
+    .expect("bar_grab.tr");
+    let netlist = trc_netlist::compile(&text, None).expect("compiles");
+    let width = netlist.inputs.len();
+    let ring = trc_netlist::frames::frames(&netlist, 40, trc_netlist::frames::SEED);
+    let (xs, ys) = ring.split_at(20 * width);
+    for options in every_option() {
+        for k in 0..3 {
+            let solo = |frames: &[f64]| -> Vec<Vec<u64>> {
+                let mut e = every_engine(&netlist, options).swap_remove(k);
+                let mut state = e.state();
+                frames
+                    .chunks(width)
+                    .enumerate()
+                    .map(|(t, f)| {
+                        e.step(f, t as f64 * 0.1, &mut state);
+                        outputs(&*e)
+                    })
+                    .collect()
+            };
+            let (want_x, want_y) = (solo(xs), solo(ys));
+            let name = every_engine(&netlist, options)[k].name();
+            let ctx = format!("{name}, {options:?}");
+            // Two controllers, interleaved.
+            let mut a = every_engine(&netlist, options).swap_remove(k);
+            let mut b = every_engine(&netlist, options).swap_remove(k);
+            let (mut sa, mut sb) = (a.state(), b.state());
+            // One engine, two states, interleaved.
+            let mut shared = every_engine(&netlist, options).swap_remove(k);
+            let (mut s1, mut s2) = (shared.state(), shared.state());
+            for (t, (x, y)) in xs.chunks(width).zip(ys.chunks(width)).enumerate() {
+                let time = t as f64 * 0.1;
+                a.step(x, time, &mut sa);
+                b.step(y, time, &mut sb);
+                assert_eq!(outputs(&*a), want_x[t], "controller a, tick {t}, {ctx}");
+                assert_eq!(outputs(&*b), want_y[t], "controller b, tick {t}, {ctx}");
+                shared.step(x, time, &mut s1);
+                assert_eq!(outputs(&*shared), want_x[t], "state 1, tick {t}, {ctx}");
+                shared.step(y, time, &mut s2);
+                assert_eq!(outputs(&*shared), want_y[t], "state 2, tick {t}, {ctx}");
+            }
+            // After 20 ticks on `xs`, a fresh state and `ys` give what a
+            // fresh engine gives on `ys`.
+            let mut fresh = a.state();
+            for (t, y) in ys.chunks(width).enumerate() {
+                a.step(y, t as f64 * 0.1, &mut fresh);
+                assert_eq!(outputs(&*a), want_y[t], "fresh state, tick {t}, {ctx}");
+            }
+        }
     }
 }

@@ -3,7 +3,7 @@
 
 use proptest::prelude::*;
 use trc_netlist::ir::{InputKind, Membership, Node, Step};
-use trc_netlist::{Evaluator, Netlist};
+use trc_netlist::{Engine, Evaluator, Netlist, State};
 
 /// `main seq s0 { true -> s1; }`, then `seq sI { p -> sI+1; true -> nil; }`
 /// down to `s{depth}`: a chain of sub-sequences `depth` deep.
@@ -227,9 +227,10 @@ fn extreme_accepted_breakpoints_evaluate_in_range() {
         };
         for x in [9e307, -9e307, 7.9e307, f64::MAX, 0.0] {
             let mut reference = Evaluator::new(&netlist, options);
-            reference.eval(&[x]);
-            let mut fast = trc_netlist::FastEvaluator::new(&netlist, options);
-            fast.eval(&[x]);
+            let mut state = State::new(&netlist);
+            reference.step(&[x], 0.0, &mut state);
+            let mut fast = trc_netlist::engine(&netlist, options);
+            fast.step(&[x], 0.0, &mut state);
             for (r, f) in reference.commands().iter().zip(fast.commands()) {
                 assert!((0.0..=1.0).contains(r), "{mode:?} x = {x}: {r}");
                 assert_eq!(r.to_bits(), f.to_bits());

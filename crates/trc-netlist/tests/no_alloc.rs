@@ -11,7 +11,9 @@ use std::cell::Cell;
 
 use trc_netlist::frames;
 use trc_netlist::interp::{Interpreter, Tree};
-use trc_netlist::{Blend, EvalOptions, FastEvaluator, Mode, Strategy, TNorm, resolve};
+use trc_netlist::{
+    Blend, ChainEngine, Engine, EvalOptions, Evaluator, JitEngine, Mode, TNorm, engine, resolve,
+};
 
 struct Counting;
 
@@ -86,22 +88,20 @@ fn no_allocation_per_tick() {
                     blend,
                     cut: 1.0,
                 };
-                for strategy in [
-                    Strategy::Auto,
-                    Strategy::Full,
-                    Strategy::Chain,
-                    Strategy::Lazy,
-                    Strategy::Jit,
-                    Strategy::Table,
-                    Strategy::NoJit,
-                ] {
-                    let mut fast = FastEvaluator::with_strategy(&netlist, options, strategy);
+                let engines: [Box<dyn Engine>; 4] = [
+                    engine(&netlist, options),
+                    Box::new(Evaluator::new(&netlist, options)),
+                    Box::new(ChainEngine::new(&netlist, options).expect("lowered")),
+                    Box::new(JitEngine::new(&netlist, options).expect("compiles to code")),
+                ];
+                for mut fast in engines {
+                    let mut state = fast.state();
                     let mut interp = Interpreter::new(&tree, options);
                     let before = allocations();
                     let mut sink = 0.0;
                     for tick in 0..10_000 {
                         let frame = &ring[(tick % 64) * width..][..width];
-                        fast.eval(frame);
+                        fast.step(frame, tick as f64 * 0.1, &mut state);
                         sink += fast.commands()[0] + fast.goal() + fast.activation(1);
                         sink += fast.active().map(|(_, a)| a).sum::<f64>();
                         interp.eval(frame);
@@ -111,7 +111,8 @@ fn no_allocation_per_tick() {
                     assert_eq!(
                         after - before,
                         0,
-                        "{mode:?} {tnorm:?} {blend:?} {strategy:?} allocated during ticks"
+                        "{mode:?} {tnorm:?} {blend:?} {} allocated during ticks",
+                        fast.name()
                     );
                     assert!(sink.is_finite());
                 }

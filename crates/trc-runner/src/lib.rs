@@ -18,7 +18,7 @@ pub use world::{Botworld, Kind, StateValue, World, WorldChannel};
 
 use trc_diagnostics::{nearest_names, quote_list};
 use trc_netlist::ir::{InputKind, Netlist};
-use trc_netlist::{EvalOptions, FastEvaluator, Mode};
+use trc_netlist::{Engine, EvalOptions, Mode, State};
 
 /// Why a netlist cannot run in a world.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -71,7 +71,9 @@ pub fn round9(x: f64) -> f64 {
 /// A netlist bound to a world, with its buffers.
 pub struct Runner<'n, W: World> {
     world: W,
-    evaluator: FastEvaluator<'n>,
+    evaluator: Box<dyn Engine<'n> + 'n>,
+    /// What the program keeps from one tick to the next.
+    memory: State,
     percepts: Vec<W::Percept>,
     inputs: Vec<f64>,
     /// Netlist channel -> world channel.
@@ -159,7 +161,8 @@ impl<'n, W: World> Runner<'n, W> {
         let state = vec![StateValue::Null; world.state_fields().len()];
         let labels = world.labels();
         Ok(Runner {
-            evaluator: FastEvaluator::new(netlist, options),
+            evaluator: trc_netlist::engine(netlist, options),
+            memory: State::new(netlist),
             inputs: vec![0.0; percepts.len()],
             percepts,
             routes,
@@ -185,8 +188,8 @@ impl<'n, W: World> Runner<'n, W> {
     }
 
     /// The evaluator, holding the last tick's activations.
-    pub fn evaluator(&self) -> &FastEvaluator<'n> {
-        &self.evaluator
+    pub fn evaluator(&self) -> &(dyn Engine<'n> + 'n) {
+        &*self.evaluator
     }
 
     /// The last tick's blended commands, one per world channel.
@@ -231,7 +234,8 @@ impl<'n, W: World> Runner<'n, W> {
         for (slot, &p) in self.inputs.iter_mut().zip(&self.percepts) {
             *slot = self.world.sense(p);
         }
-        self.evaluator.eval(&self.inputs);
+        let time = tick as f64 * self.world.dt();
+        self.evaluator.step(&self.inputs, time, &mut self.memory);
         self.commands.fill(0.0);
         for (&route, &v) in self.routes.iter().zip(self.evaluator.commands()) {
             self.commands[route] = v;

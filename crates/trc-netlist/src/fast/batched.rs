@@ -223,8 +223,8 @@ impl Batched {
             // Each arm is its own loop over the run, so the operation is a
             // constant in it (the point of batching).
             // One loop per operation, each naming its operation as a constant,
-            // so that `leaf` and `inner` (the per-gate arithmetic the lazy
-            // tapes share) fold to that operation's code: no dispatch inside.
+            // so that `leaf` and `inner` (the per-gate arithmetic of
+            // `tape`) fold to that operation's code: no dispatch inside.
             macro_rules! runs {
                 (leaves: $($l:ident),*; gates: $($g:ident),*) => {
                     match run.op {

@@ -29,7 +29,7 @@
 //!   it), because register allocation is superlinear in a function's size;
 //!   so compiling is linear in the program. Within a group a gate computed
 //!   by an earlier rule (whose code dominates the later rules') is reused.
-//!   The blend runs in Rust over the recorded blocks, as for the lazy plan.
+//!   The blend runs in Rust over the recorded blocks.
 //!
 //! Exactness: every operation is the reference's IEEE operation in the
 //! reference's order (`a < b ? a : b` for min as a compare and a select,
@@ -62,7 +62,6 @@ use cranelift_jit::{JITBuilder, JITModule};
 use cranelift_module::{FuncId, Linkage, Module, default_libcall_names};
 use rustc_hash::FxHashMap;
 
-use super::lazy::threshold;
 use super::shape::Shape;
 use super::{Blender, BlockOutputs};
 use crate::eval::{Blend, EvalOptions, Mode, TNorm};
@@ -276,7 +275,7 @@ enum Effort {
     /// allocator gained nothing in ticks on the 10 000-rule bench programs
     /// (within noise) and took three times the compile time.
     Quick,
-    /// Fuzzy code and a table's index: optimised, bar_grab.tr's fuzzy tick
+    /// Fuzzy code: optimised, bar_grab.tr's fuzzy tick
     /// is about twice as fast, mostly by sharing constants and keeping
     /// values in registers.
     Full,
@@ -473,75 +472,6 @@ fn signature(module: &JITModule) -> Signature {
     }
     sig.returns.push(AbiParam::new(ptr));
     sig
-}
-
-/// A crisp decision table's index as code: bit `j` is leaf `leaves[j]` cut
-/// (see [`super::table`]), five compares and shifts for bar_grab.tr where
-/// the loop over the leaves cost ≈ 70 instructions a tick.
-#[derive(Debug, Clone)]
-pub(super) struct Index {
-    code: Arc<Code>,
-    inputs: usize,
-}
-
-impl Index {
-    pub fn new(netlist: &Netlist, leaves: &[u32], options: &EvalOptions) -> Option<Index> {
-        if options.mode != Mode::Crisp
-            || netlist.validate().is_err()
-            || !fits(netlist)
-            || leaves.len() >= usize::BITS as usize
-        {
-            return None;
-        }
-        let code = compile(Effort::Full, |module| {
-            let ptr = module.target_config().pointer_type();
-            let frontend = module.target_config();
-            let mut ctx = module.make_context();
-            ctx.func.signature = signature(module);
-            let mut fctx = FunctionBuilderContext::new();
-            let mut memo = Memo::new(netlist.nodes.len());
-            let b = FunctionBuilder::new(&mut ctx.func, &mut fctx);
-            let mut emit = Emit::new(
-                b,
-                netlist,
-                options,
-                ptr,
-                &mut memo,
-                FxHashMap::default(),
-                &[],
-            );
-            let mut index = emit.b.ins().iconst(ptr, 0);
-            for (j, &leaf) in leaves.iter().enumerate() {
-                let bit = emit.value(leaf)?;
-                let wide = emit.b.ins().uextend(ptr, bit);
-                let shifted = emit.b.ins().ishl_imm_u(wide, j as i64);
-                index = emit.b.ins().bor(index, shifted);
-            }
-            emit.b.ins().return_(&[index]);
-            let Emit { mut b, .. } = emit;
-            b.seal_all_blocks();
-            b.finalize(frontend);
-            let id = module
-                .declare_function("index", Linkage::Local, &ctx.func.signature)
-                .ok()?;
-            module.define_function(id, &mut ctx).ok()?;
-            Some(id)
-        })?;
-        Some(Index {
-            code: Arc::new(code),
-            inputs: netlist.inputs.len(),
-        })
-    }
-
-    #[inline(always)]
-    pub fn run(&self, inputs: &[f64]) -> usize {
-        assert!(inputs.len() >= self.inputs, "one value per netlist input");
-        let null = std::ptr::null_mut();
-        // SAFETY: the code reads only `inputs[i]` for the netlist's inputs
-        // (checked by `Netlist::validate`), of which `inputs` has at least
-        // as many.
-        unsafe { (self.code.tick)(inputs.as_ptr(), null, null.cast(), null) }
-    }
 }
 
 /// The depth of the instance tree (the entry alone: 1).
@@ -1214,5 +1144,116 @@ impl<'a, 'f> Emit<'a, 'f> {
         self.b.ins().store(flags, id, at, 4);
         let n1 = self.b.ins().iadd_imm_u(n, 1);
         self.b.ins().store(flags, n1, active, 0);
+    }
+}
+
+/// A crisp leaf as one comparison, `(input, t, neg)`: its bit is
+/// `(x ≥ t) != neg` for every finite input `x`. A percept is `x ≥ cut`;
+/// `x > t` is `x ≥ t⁺` (the next float above `t`), `x < t` is `!(x ≥ t)`
+/// and `x ≤ t` is `!(x ≥ t⁺)`; `up` rises and `down` falls monotonically,
+/// in floating point too (rounding is monotone), so after the cut each is
+/// one comparison with the first input at which it changes. `None` for the
+/// other leaves (triangles, trapezoids, memberships that can be NaN).
+fn threshold(node: &Node, cut: f64) -> Option<(u32, f64, bool)> {
+    Some(match *node {
+        Node::Percept(i) => (i, cut, false),
+        Node::Cmp(i, Compare::Ge, t) => (i, t, false),
+        Node::Cmp(i, Compare::Gt, t) => (i, t.next_up(), false),
+        Node::Cmp(i, Compare::Lt, t) => (i, t, true),
+        Node::Cmp(i, Compare::Le, t) => (i, t.next_up(), true),
+        Node::Member(i, m @ Membership::Up(..)) if monotone(m) => {
+            (i, first_true(|x| m.eval(x) >= cut), false)
+        }
+        Node::Member(i, m @ Membership::Down(..)) if monotone(m) => {
+            (i, first_true(|x| m.eval(x) < cut), true)
+        }
+        _ => return None,
+    })
+}
+
+/// Whether `up`/`down` `m` is monotone and never NaN, so that its cut is one
+/// threshold: `(x − a) / (b − a)` is only computed for `a < x < b`, where it
+/// is finite exactly when `b − a` is (if `b − a` overflows, `x − a` can
+/// too, and ∞/∞ is NaN).
+fn monotone(m: Membership) -> bool {
+    match m {
+        Membership::Up(a, b) | Membership::Down(a, b) => (b - a).is_finite(),
+        _ => false,
+    }
+}
+
+/// The least finite `x` at which `holds`, a predicate that is false then true
+/// as `x` increases, is true (`+∞` if never): a binary search over the
+/// floats in order, so that `x ≥ first_true(holds)` is `holds(x)` for every
+/// finite `x`, to the last bit.
+fn first_true(holds: impl Fn(f64) -> bool) -> f64 {
+    // Floats in order as integers: negatives reversed below the positives.
+    let key = |x: f64| {
+        let b = x.to_bits();
+        if b >> 63 == 1 { !b } else { b | 1 << 63 }
+    };
+    let float = |k: u64| f64::from_bits(if k >> 63 == 1 { k & !(1 << 63) } else { !k });
+    let (mut lo, mut hi) = (key(f64::MIN), key(f64::MAX));
+    if holds(f64::MIN) {
+        return f64::NEG_INFINITY;
+    }
+    if !holds(f64::MAX) {
+        return f64::INFINITY;
+    }
+    // Invariant: !holds(float(lo)), holds(float(hi)).
+    while hi - lo > 1 {
+        let mid = lo + (hi - lo) / 2;
+        if holds(float(mid)) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    float(hi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::first_true;
+    use crate::ir::Membership;
+
+    /// `x ≥ first_true(p)` is `p(x)` for monotone `p`, at and around the
+    /// threshold, for the membership functions and cuts the crisp walk compiles to one compare.
+    #[test]
+    fn first_true_is_the_exact_threshold() {
+        let mut seed = 0x5EEDu64;
+        let mut unit = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..2000 {
+            let a = unit() * 4.0 - 2.0;
+            let b = a + unit() * unit() * 3.0;
+            let cut = [1.0, 0.5, unit()][(unit() * 3.0) as usize % 3].max(1e-9);
+            for m in [Membership::Up(a, b), Membership::Down(a, b)] {
+                let holds = |x: f64| match m {
+                    Membership::Up(..) => m.eval(x) >= cut,
+                    _ => m.eval(x) < cut,
+                };
+                let t = first_true(holds);
+                let mut probes = vec![a, b, t, -0.0, 0.0, a - 1.0, b + 1.0];
+                let mut x = t;
+                for _ in 0..4 {
+                    x = x.next_down();
+                    probes.push(x);
+                }
+                let mut x = t;
+                for _ in 0..4 {
+                    x = x.next_up();
+                    probes.push(x);
+                }
+                probes.extend((0..50).map(|_| a - 1.0 + unit() * (b - a + 2.0)));
+                for x in probes.into_iter().filter(|x| x.is_finite()) {
+                    assert_eq!(x >= t, holds(x), "{m:?} cut {cut} at {x} (threshold {t})");
+                }
+            }
+        }
     }
 }

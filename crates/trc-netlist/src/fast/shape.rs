@@ -1,5 +1,5 @@
-//! Recognises the EISA shape that `lower` produces, which the chain and lazy
-//! strategies rely on: every instance's blocks chained (each block enabled
+//! Recognises the EISA shape that `lower` produces, which the chain engine
+//! and the JIT rely on: every instance's blocks chained (each block enabled
 //! by the previous one's Quelch, the first by the caller's Activate or the
 //! constant 1), each Activate and Quelch computing `T(Enable, x)` for some
 //! gate `x`, and the instances a tree of callers under the entry.
@@ -145,7 +145,7 @@ impl Shape {
     /// walks of the instances it calls, then the next block) meets the
     /// blocks in index order, as `lower` numbers them: the order in which
     /// the reference blends the actions, which the walks that record blocks
-    /// as they go (lazy, JIT) must keep.
+    /// as they go (the JIT) must keep.
     pub fn depth_first(&self) -> bool {
         let mut expected = 0u32;
         let mut stack = vec![(self.entry, 0usize)];

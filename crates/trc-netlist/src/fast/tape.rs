@@ -1,6 +1,5 @@
-//! The per-instruction tape: one [`Instr`] per gate, on gate-indexed values.
-//! The lazy strategy runs each rule's few cone gates with it, where a run
-//! of equal operations (what [`super::batched`] exploits) is too short to pay.
+//! The per-instruction tape: one [`Instr`] per gate, on gate-indexed values,
+//! and the per-gate arithmetic that [`super::batched`] folds into its loops.
 
 use super::Norm;
 use crate::ir::{Compare, Membership, Node};
@@ -99,27 +98,6 @@ pub(super) fn inner<N: Norm>(op: Op, x: f64, y: f64) -> f64 {
 impl Op {
     pub(super) fn is_leaf(self) -> bool {
         self < Op::Not
-    }
-}
-
-/// Runs `tape` into `values`. Every operand was checked at set-up to be a
-/// gate index below `values.len()` and every input below the input count.
-#[inline(always)]
-pub(super) fn exec<N: Norm, const CRISP: bool>(
-    tape: &[Instr],
-    params: &[[f64; 4]],
-    inputs: &[f64],
-    values: &mut [f64],
-    threshold: f64,
-) {
-    for ins in tape {
-        let (a, b) = (ins.a as usize, ins.b as usize);
-        let v = if ins.op.is_leaf() {
-            leaf::<CRISP>(ins.op, inputs[a], params[b], threshold)
-        } else {
-            inner::<N>(ins.op, values[a], values[b])
-        };
-        values[ins.dst as usize] = v;
     }
 }
 
