@@ -15,10 +15,12 @@
 //!
 //! [`engine`] tries, in order:
 //! - [`JitEngine`]: the netlist compiled to machine code with Cranelift:
-//!   crisp walks as branches from rule to rule, fuzzy programs as
-//!   straight-line code (in chunks of blocks). Up to [`JIT_CRISP_GATES`],
-//!   [`JIT_FUZZY_MIN_GATES`] and [`JIT_FUZZY_GATES`] gates, and only where
-//!   Cranelift compiles for the host.
+//!   crisp walks as branches from rule to rule (or, for a crisp program of
+//!   at most a dozen leaves, a decision table over the leaves' bits whose
+//!   index is generated code: `table`), fuzzy programs as straight-line
+//!   code (in chunks of blocks). Every crisp netlist it can
+//!   compile; fuzzy ones up to [`JIT_FUZZY_MIN_GATES`] and [`JIT_FUZZY_GATES`]
+//!   gates; and only where Cranelift compiles for the host.
 //! - [`ChainEngine`]: the conditions on the batched tape (`batched`:
 //!   struct-of-arrays, one tight loop per run of one operation), then each
 //!   instance's EISA chain as one fused loop carrying the running enable and
@@ -34,18 +36,14 @@ mod batched;
 mod chain;
 mod jit;
 mod shape;
+mod table;
 mod tape;
 
 use batched::Batched;
 use chain::Chain;
 use jit::Jit;
 use shape::Shape;
-
-/// [`engine`] compiles crisp netlists to machine code up to this many gates
-/// (≈ 33 000 rules). Compiling costs 10–17 µs per rule here, linear in
-/// the program; beyond this bound the set-up (0.3–0.5 s) is left to the
-/// chain engine, which needs almost none.
-pub const JIT_CRISP_GATES: usize = 200_000;
+use table::Table;
 
 /// [`engine`] compiles fuzzy netlists to machine code up to this many gates
 /// (≈ 3 300 rules; set-up ≈ 0.15 s) with the product and Łukasiewicz
@@ -63,8 +61,12 @@ pub const JIT_FUZZY_MIN_GATES: usize = 100_000;
 /// its size bounds, else the chain engine, else the reference (see the
 /// module's documentation).
 pub fn engine<'n>(netlist: &'n Netlist, options: EvalOptions) -> Box<dyn Engine<'n> + 'n> {
+    // Crisp code costs a compile time linear in the program, and its walk
+    // stops at the first true rule, where the chain engine evaluates every
+    // condition: at any size the set-up is repaid within a few thousand
+    // ticks, so crisp netlists have no bound.
     let bound = match options.tnorm {
-        _ if options.mode == Mode::Crisp => JIT_CRISP_GATES,
+        _ if options.mode == Mode::Crisp => usize::MAX,
         TNorm::Min => JIT_FUZZY_MIN_GATES,
         _ => JIT_FUZZY_GATES,
     };
@@ -318,9 +320,21 @@ impl BlockOutputs {
 pub struct JitEngine<'n> {
     netlist: &'n Netlist,
     options: EvalOptions,
-    jit: Jit,
+    code: Compiled,
     outputs: BlockOutputs,
     blender: Blender,
+}
+
+/// What the JIT made of a netlist.
+#[derive(Debug, Clone)]
+enum Compiled {
+    /// The walk (crisp) or the straight-line code (fuzzy).
+    Code(Jit),
+    /// A small crisp program's decision table, its index in code: the
+    /// cheapest tick there is, kept because the crisp walk (with its blend
+    /// in Rust) misses bar_grab.tr's target of 3× the hand-written fn
+    /// (`docs/performance.md`).
+    Table(Table),
 }
 
 impl<'n> JitEngine<'n> {
@@ -329,11 +343,19 @@ impl<'n> JitEngine<'n> {
     /// Cranelift cannot compile for this host.
     pub fn new(netlist: &'n Netlist, options: EvalOptions) -> Option<Self> {
         let shape = Shape::of(netlist)?;
-        let jit = Jit::new(netlist, &shape, &options)?;
+        let table = if options.mode == Mode::Crisp {
+            Table::new(netlist, &options)
+        } else {
+            None
+        };
+        let code = match table {
+            Some(table) => Compiled::Table(table),
+            None => Compiled::Code(Jit::new(netlist, &shape, &options)?),
+        };
         Some(JitEngine {
             netlist,
             options,
-            jit,
+            code,
             outputs: BlockOutputs::new(netlist),
             blender: Blender::new(options.blend, netlist.channels.len()),
         })
@@ -356,33 +378,51 @@ impl<'n> Engine<'n> for JitEngine<'n> {
     #[inline]
     fn step(&mut self, inputs: &[f64], _time: f64, state: &mut State) {
         debug_assert!(state.fits(self.netlist), "a state made for this netlist");
-        // Norm and mode are compiled into the code.
-        self.jit.run(inputs, &self.outputs, &mut self.blender);
+        // Norm and mode are compiled into the code (and into the table).
+        match &mut self.code {
+            Compiled::Code(jit) => jit.run(inputs, &self.outputs, &mut self.blender),
+            Compiled::Table(table) => {
+                assert!(
+                    inputs.len() >= self.netlist.inputs.len(),
+                    "one value per netlist input"
+                );
+                table.run(inputs)
+            }
+        }
     }
 
     #[inline]
     fn activation(&self, block: BlockId) -> f64 {
-        self.jit.act[block as usize]
+        match &self.code {
+            Compiled::Code(jit) => jit.act[block as usize],
+            Compiled::Table(table) => table.activation(block),
+        }
     }
 
     fn fired(&self) -> Option<&[u32]> {
-        self.jit.is_crisp().then(|| self.jit.fired())
+        match &self.code {
+            Compiled::Code(jit) if jit.is_crisp() => Some(jit.fired()),
+            _ => None,
+        }
     }
 
     #[inline]
     fn commands(&self) -> &[f64] {
         // The crisp walk records the blocks it fired and blends in Rust;
-        // fuzzy code blends as it goes.
-        if self.jit.is_crisp() {
-            self.blender.commands()
-        } else {
-            self.jit.commands()
+        // fuzzy code blends as it goes; the table holds each entry's.
+        match &self.code {
+            Compiled::Code(jit) if jit.is_crisp() => self.blender.commands(),
+            Compiled::Code(jit) => jit.commands(),
+            Compiled::Table(table) => table.commands(),
         }
     }
 
     #[inline]
     fn goal(&self) -> f64 {
-        self.jit.goal()
+        match &self.code {
+            Compiled::Code(jit) => jit.goal(),
+            Compiled::Table(table) => table.goal(),
+        }
     }
 }
 

@@ -275,7 +275,7 @@ enum Effort {
     /// allocator gained nothing in ticks on the 10 000-rule bench programs
     /// (within noise) and took three times the compile time.
     Quick,
-    /// Fuzzy code: optimised, bar_grab.tr's fuzzy tick
+    /// Fuzzy code and a table's index: optimised, bar_grab.tr's fuzzy tick
     /// is about twice as fast, mostly by sharing constants and keeping
     /// values in registers.
     Full,
@@ -472,6 +472,75 @@ fn signature(module: &JITModule) -> Signature {
     }
     sig.returns.push(AbiParam::new(ptr));
     sig
+}
+
+/// A crisp decision table's index as code: bit `j` is leaf `leaves[j]` cut
+/// (see [`super::table`]): five compares and shifts for bar_grab.tr where
+/// the loop over the leaves cost ≈ 70 instructions a tick.
+#[derive(Debug, Clone)]
+pub(super) struct Index {
+    code: Arc<Code>,
+    inputs: usize,
+}
+
+impl Index {
+    pub fn new(netlist: &Netlist, leaves: &[u32], options: &EvalOptions) -> Option<Index> {
+        if options.mode != Mode::Crisp
+            || netlist.validate().is_err()
+            || !fits(netlist)
+            || leaves.len() >= usize::BITS as usize
+        {
+            return None;
+        }
+        let code = compile(Effort::Full, |module| {
+            let ptr = module.target_config().pointer_type();
+            let frontend = module.target_config();
+            let mut ctx = module.make_context();
+            ctx.func.signature = signature(module);
+            let mut fctx = FunctionBuilderContext::new();
+            let mut memo = Memo::new(netlist.nodes.len());
+            let b = FunctionBuilder::new(&mut ctx.func, &mut fctx);
+            let mut emit = Emit::new(
+                b,
+                netlist,
+                options,
+                ptr,
+                &mut memo,
+                FxHashMap::default(),
+                &[],
+            );
+            let mut index = emit.b.ins().iconst(ptr, 0);
+            for (j, &leaf) in leaves.iter().enumerate() {
+                let bit = emit.value(leaf)?;
+                let wide = emit.b.ins().uextend(ptr, bit);
+                let shifted = emit.b.ins().ishl_imm_u(wide, j as i64);
+                index = emit.b.ins().bor(index, shifted);
+            }
+            emit.b.ins().return_(&[index]);
+            let Emit { mut b, .. } = emit;
+            b.seal_all_blocks();
+            b.finalize(frontend);
+            let id = module
+                .declare_function("index", Linkage::Local, &ctx.func.signature)
+                .ok()?;
+            module.define_function(id, &mut ctx).ok()?;
+            Some(id)
+        })?;
+        Some(Index {
+            code: Arc::new(code),
+            inputs: netlist.inputs.len(),
+        })
+    }
+
+    #[inline(always)]
+    pub fn run(&self, inputs: &[f64]) -> usize {
+        assert!(inputs.len() >= self.inputs, "one value per netlist input");
+        let null = std::ptr::null_mut();
+        // SAFETY: the code reads only `inputs[i]` for the netlist's inputs
+        // (checked by `Netlist::validate`), of which `inputs` has at least
+        // as many.
+        unsafe { (self.code.tick)(inputs.as_ptr(), null, null.cast(), null) }
+    }
 }
 
 /// The depth of the instance tree (the entry alone: 1).
