@@ -589,6 +589,15 @@ fn fuzz_pipeline_netlists() {
     fuzz("pipeline (hand-edited netlists)", netlist_case);
 }
 
+/// Found by `fuzz_pipeline_netlists` once the harness checked the JIT and
+/// chain engines by name: a block whose Activate is a hand-written constant
+/// −0 was taken for the folded `T(E, 0)`, +0, by the fast engines' shape
+/// check, while the reference computes −0.
+#[test]
+fn negative_zero_activation_is_not_a_folded_zero() {
+    netlist_case(9805885879037575579).expect("every engine equals the reference");
+}
+
 /// Each case spawns the binary a dozen times, so this harness runs a quarter
 /// of the cases of the others.
 #[test]

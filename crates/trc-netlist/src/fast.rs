@@ -18,9 +18,10 @@
 //!   crisp walks as branches from rule to rule (or, for a crisp program of
 //!   at most a dozen leaves, a decision table over the leaves' bits whose
 //!   index is generated code: `table`), fuzzy programs as straight-line
-//!   code (in chunks of blocks). Every crisp netlist it can
-//!   compile; fuzzy ones up to [`JIT_FUZZY_MIN_GATES`] and [`JIT_FUZZY_GATES`]
-//!   gates; and only where Cranelift compiles for the host.
+//!   code (in chunks of blocks). [`engine`] takes it for every crisp
+//!   netlist it compiles, for fuzzy ones up to [`JIT_FUZZY_MIN_GATES`] and
+//!   [`JIT_FUZZY_GATES`] gates, and only where Cranelift compiles for the
+//!   host.
 //! - [`ChainEngine`]: the conditions on the batched tape (`batched`:
 //!   struct-of-arrays, one tight loop per run of one operation), then each
 //!   instance's EISA chain as one fused loop carrying the running enable and

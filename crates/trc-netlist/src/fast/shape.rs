@@ -38,7 +38,7 @@ impl Shape {
         let nodes = &netlist.nodes;
         let n = nodes.len() as u32;
         let (zero, one) = (n, n + 1);
-        let is_const = |id: u32, v: f64| matches!(nodes[id as usize], Node::Const(c) if c == v);
+        let is_const = |id: u32, v: f64| matches!(nodes[id as usize], Node::Const(c) if c.to_bits() == v.to_bits());
         // `Some((x, first))` when `node` computes exactly T(value(enable),
         // value(x)), as `And(x, enable)` when `first`.
         let partner = |node: u32, enable: u32| -> Option<(u32, bool)> {
