@@ -68,24 +68,26 @@ fn readable_line_without_json() {
         out.stdout
     );
     assert!(out.stdout.contains("ns/tick"), "{}", out.stdout);
-    // bar_grab.tr has 5 leaves: crisp mode tabulates it.
-    assert!(out.stdout.contains("(table plan)"), "{}", out.stdout);
-    // Fuzzy bar_grab.tr runs as machine code, where the JIT is compiled in.
-    #[cfg(feature = "jit")]
-    {
-        let out = trc(
-            &[
-                "bench",
-                "programs/bar_grab.tr",
-                "--ticks",
-                "100",
-                "--mode",
-                "fuzzy",
-            ],
-            "",
-        );
-        assert!(out.stdout.contains("(jit plan)"), "{}", out.stdout);
-    }
+    // Where Cranelift is built in, a small program runs as machine code;
+    // without it, on the interpreted chain engine.
+    let expected = if cfg!(feature = "jit") {
+        "(jit engine)"
+    } else {
+        "(chain engine)"
+    };
+    assert!(out.stdout.contains(expected), "{}", out.stdout);
+    let out = trc(
+        &[
+            "bench",
+            "programs/bar_grab.tr",
+            "--ticks",
+            "100",
+            "--mode",
+            "fuzzy",
+        ],
+        "",
+    );
+    assert!(out.stdout.contains(expected), "{}", out.stdout);
 }
 
 #[test]

@@ -11,7 +11,7 @@ use std::hint::black_box;
 use divan::Bencher;
 use trc_baselines::frames;
 use trc_baselines::interp::{Interpreter, NaiveCircuit, Tree};
-use trc_eval::{EvalOptions, FastEvaluator, Mode};
+use trc_eval::{EvalOptions, Mode, State};
 use trc_lower::resolve;
 
 fn main() {
@@ -58,10 +58,11 @@ fn tick(bencher: Bencher, text: &str, mode: Mode, engine: Engine) {
     };
     match engine {
         Engine::Netlist => {
-            let mut e = FastEvaluator::new(&netlist, options);
+            let mut e = trc_eval::engine(&netlist, options);
+            let mut state = State::new(&netlist);
             bencher.bench_local(|| {
                 let f = next();
-                e.eval(&ring[f * w..][..w]);
+                e.step(&ring[f * w..][..w], 0.0, &mut state);
                 black_box(e.commands()[0]);
             });
         }

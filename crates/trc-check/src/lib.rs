@@ -22,7 +22,7 @@ use std::collections::HashSet;
 use std::time::Instant;
 
 use trc_diagnostics::{Diagnostic, Severity, Span};
-use trc_eval::{EvalOptions, Evaluator, Mode};
+use trc_eval::{Engine, EvalOptions, Evaluator, Mode, State};
 use trc_ir::Netlist;
 use trc_ir::{InputId, NodeId};
 
@@ -149,7 +149,7 @@ fn no_rule_fires(
         ..EvalOptions::default()
     };
     let mut evaluator = Evaluator::new(netlist, options);
-    evaluator.eval(&frame);
+    evaluator.step(&frame, 0.0, &mut State::new(netlist));
     netlist.instances[index]
         .blocks
         .iter()

@@ -1,11 +1,15 @@
 //! Evaluation of an EISA netlist, tick by tick, crisp or fuzzy.
 //!
-//! [`eval`] is the reference evaluator (T-norms, blending); [`fast`] is the
-//! evaluator the runner uses, equal to the reference to the bit. Only this
-//! crate knows Cranelift, and only with the `jit` feature (default on).
+//! One interface, [`Engine`]: set up from a validated netlist, then
+//! `step(inputs, time, &mut state)` per tick, where [`State`] holds what
+//! survives a tick. Three engines implement it: the reference [`Evaluator`]
+//! ([`eval`]), the machine-code [`JitEngine`] and the interpreted
+//! [`ChainEngine`] ([`fast`]), equal to the reference to the bit; [`engine`]
+//! picks the fastest that takes the netlist. Only this crate knows
+//! Cranelift, and only with the `jit` feature (default on).
 
 pub mod eval;
 pub mod fast;
 
-pub use eval::{Blend, EvalOptions, Evaluator, Mode, TNorm};
-pub use fast::{FastEvaluator, Strategy};
+pub use eval::{Blend, Engine, EvalOptions, Evaluator, Mode, State, TNorm};
+pub use fast::{ChainEngine, JitEngine, engine};

@@ -2,7 +2,7 @@
 //! what `Netlist::validate` and `Netlist::from_text` reject, and where.
 
 use proptest::prelude::*;
-use trc_eval::Evaluator;
+use trc_eval::{Engine, Evaluator, State};
 use trc_ir::Netlist;
 use trc_ir::{InputKind, Membership, Node, Step};
 
@@ -228,9 +228,10 @@ fn extreme_accepted_breakpoints_evaluate_in_range() {
         };
         for x in [9e307, -9e307, 7.9e307, f64::MAX, 0.0] {
             let mut reference = Evaluator::new(&netlist, options);
-            reference.eval(&[x]);
-            let mut fast = trc_eval::FastEvaluator::new(&netlist, options);
-            fast.eval(&[x]);
+            let mut state = State::new(&netlist);
+            reference.step(&[x], 0.0, &mut state);
+            let mut fast = trc_eval::engine(&netlist, options);
+            fast.step(&[x], 0.0, &mut state);
             for (r, f) in reference.commands().iter().zip(fast.commands()) {
                 assert!((0.0..=1.0).contains(r), "{mode:?} x = {x}: {r}");
                 assert_eq!(r.to_bits(), f.to_bits());

@@ -20,7 +20,7 @@ pub use bind::{Binding, bind};
 pub use environment::{BotworldEnvironment, Environment, EnvironmentChannel, StateValue};
 
 use trc_diagnostics::Diagnostic;
-use trc_eval::{EvalOptions, FastEvaluator, Mode};
+use trc_eval::{Engine, EvalOptions, Mode, State};
 use trc_ir::Netlist;
 use trc_syntax::Uses;
 
@@ -63,7 +63,9 @@ pub fn round9(x: f64) -> f64 {
 /// A netlist bound to an environment, with its buffers.
 pub struct Runner<'n, E: Environment> {
     environment: E,
-    evaluator: FastEvaluator<'n>,
+    evaluator: Box<dyn Engine<'n> + 'n>,
+    /// What the program keeps from one tick to the next.
+    memory: State,
     percepts: Vec<E::Percept>,
     inputs: Vec<f64>,
     /// Netlist channel -> environment channel.
@@ -97,7 +99,8 @@ impl<'n, E: Environment> Runner<'n, E> {
         let state = vec![StateValue::Null; environment.state_fields().len()];
         let labels = environment.labels();
         Ok(Runner {
-            evaluator: FastEvaluator::new(netlist, options),
+            evaluator: trc_eval::engine(netlist, options),
+            memory: State::new(netlist),
             inputs: vec![0.0; percepts.len()],
             percepts,
             routes,
@@ -123,8 +126,8 @@ impl<'n, E: Environment> Runner<'n, E> {
     }
 
     /// The evaluator, holding the last tick's activations.
-    pub fn evaluator(&self) -> &FastEvaluator<'n> {
-        &self.evaluator
+    pub fn evaluator(&self) -> &(dyn Engine<'n> + 'n) {
+        &*self.evaluator
     }
 
     /// The last tick's blended commands, one per environment channel.
@@ -169,7 +172,8 @@ impl<'n, E: Environment> Runner<'n, E> {
         for (slot, &p) in self.inputs.iter_mut().zip(&self.percepts) {
             *slot = self.environment.sense(p);
         }
-        self.evaluator.eval(&self.inputs);
+        let time = tick as f64 * self.environment.dt();
+        self.evaluator.step(&self.inputs, time, &mut self.memory);
         self.commands.fill(0.0);
         for (&route, &v) in self.routes.iter().zip(self.evaluator.commands()) {
             self.commands[route] = v;

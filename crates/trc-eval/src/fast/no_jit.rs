@@ -1,10 +1,11 @@
 //! The JIT's interface when the `jit` feature is off: neither the netlist
-//! nor the table's index can be compiled, so every plan that would run
-//! generated code falls back to the interpreted plans, as
-//! [`Strategy::NoJit`](super::Strategy::NoJit) does.
+//! nor the table's index can be compiled, so [`JitEngine::new`] always
+//! declines and [`engine`](super::engine) picks the chain engine.
 //!
-//! The types cannot be built (each holds an [`Infallible`]), so the plans'
-//! code that matches on them compiles unchanged and is never reached.
+//! The types cannot be built (each holds an [`Infallible`]), so the JIT
+//! engine's code that matches on them compiles unchanged and is never reached.
+//!
+//! [`JitEngine::new`]: super::JitEngine::new
 
 use std::convert::Infallible;
 

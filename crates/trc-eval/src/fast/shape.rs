@@ -1,5 +1,5 @@
-//! Recognises the EISA shape that `lower` produces, which the chain and lazy
-//! strategies rely on: every instance's blocks chained (each block enabled
+//! Recognises the EISA shape that `lower` produces, which the chain engine
+//! and the JIT rely on: every instance's blocks chained (each block enabled
 //! by the previous one's Quelch, the first by the caller's Activate or the
 //! constant 1), each Activate and Quelch computing `T(Enable, x)` for some
 //! gate `x`, and the instances a tree of callers under the entry.
@@ -38,7 +38,7 @@ impl Shape {
         let nodes = &netlist.nodes;
         let n = nodes.len() as u32;
         let (zero, one) = (n, n + 1);
-        let is_const = |id: u32, v: f64| matches!(nodes[id as usize], Node::Const(c) if c == v);
+        let is_const = |id: u32, v: f64| matches!(nodes[id as usize], Node::Const(c) if c.to_bits() == v.to_bits());
         // `Some((x, first))` when `node` computes exactly T(value(enable),
         // value(x)), as `And(x, enable)` when `first`.
         let partner = |node: u32, enable: u32| -> Option<(u32, bool)> {
@@ -145,7 +145,8 @@ impl Shape {
     /// walks of the instances it calls, then the next block) meets the
     /// blocks in index order, as `lower` numbers them: the order in which
     /// the reference blends the actions, which the walks that record blocks
-    /// as they go (lazy, JIT) must keep.
+    /// as they go (the JIT) must keep.
+    #[cfg_attr(not(feature = "jit"), allow(dead_code))]
     pub fn depth_first(&self) -> bool {
         let mut expected = 0u32;
         let mut stack = vec![(self.entry, 0usize)];

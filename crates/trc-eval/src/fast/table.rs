@@ -1,15 +1,20 @@
-//! The table strategy for small crisp programs: in crisp mode every leaf
+//! The machine-code engine's form for small crisp programs: in crisp mode every leaf
 //! (percept, membership, comparison) is cut to 0 or 1, and on 0 and 1 every
 //! gate and norm is exact, so the whole output (activations, commands, goal)
 //! is a function of the leaves' bits alone. With few leaves that function is
 //! tabulated once at set-up, by evaluating the circuit on every combination
 //! of bits; a tick computes the bits and reads one entry. It is the crisp
 //! circuit compiled to a decision table, as PLC and BDD compilers do, and it
-//! equals the full evaluation by construction.
+//! equals the full evaluation by construction. The bits are computed by
+//! generated code ([`Index`]); without Cranelift the chain engine runs.
+//!
+//! Kept (rather than the crisp walk for every size) for bar_grab.tr's
+//! target of a tick within 3× of hand-written Rust, which the walk misses
+//! (`docs/performance.md`).
 
 use super::Blender;
 use super::jit::Index;
-use super::tape::{Op, TapeBuilder, bool01, leaf};
+use super::tape::{TapeBuilder, bool01};
 use crate::eval::{EvalOptions, gate};
 use trc_ir::{Netlist, Node};
 
@@ -23,10 +28,6 @@ const MAX_WORK: usize = 1 << 24;
 
 #[derive(Debug, Clone)]
 pub(super) struct Table {
-    /// Bit `i` is percept `percepts[i]` cut, then bit `percepts.len() + j`
-    /// is leaf `leaves[j]`: its operation, input and parameters.
-    percepts: Vec<u32>,
-    leaves: Vec<(Op, u32, [f64; 4])>,
     channels: usize,
     /// Per entry: its commands.
     commands: Vec<f64>,
@@ -36,17 +37,19 @@ pub(super) struct Table {
     goal: Vec<bool>,
     /// The entry of the last tick.
     entry: usize,
-    /// The entry's computation as machine code, where Cranelift compiles.
-    index: Option<Index>,
+    /// The entry's computation as machine code.
+    index: Index,
 }
 
 impl Table {
-    /// The table, or `None` when the netlist has too many leaves for one;
-    /// `jit`: with its index as machine code.
-    pub fn new(netlist: &Netlist, options: &EvalOptions, jit: bool) -> Option<Table> {
+    /// The table, or `None` when the netlist has too many leaves for one or
+    /// Cranelift cannot compile its index.
+    pub fn new(netlist: &Netlist, options: &EvalOptions) -> Option<Table> {
         let nodes = &netlist.nodes;
         let mut builder = TapeBuilder::new();
         let mut bit = vec![u32::MAX; nodes.len()];
+        // Bit `i` is percept `percepts[i]` cut, then bit `percepts.len() + j`
+        // is leaf `leaves[j]`.
         let (mut percepts, mut leaves) = (Vec::new(), Vec::new());
         for (i, node) in nodes.iter().enumerate() {
             if let Node::Percept(p) = *node {
@@ -56,9 +59,9 @@ impl Table {
         }
         for (i, node) in nodes.iter().enumerate() {
             if let Node::Member(..) | Node::Cmp(..) = node {
-                let ins = builder.instr(i as u32, node)?;
+                builder.instr(i as u32, node)?;
                 bit[i] = (percepts.len() + leaves.len()) as u32;
-                leaves.push((ins.op, ins.a, builder.params[ins.b as usize]));
+                leaves.push(i);
             }
         }
         if percepts.len() + leaves.len() > MAX_LEAVES {
@@ -72,16 +75,23 @@ impl Table {
         {
             return None;
         }
+        let bits = percepts.len() + leaves.len();
+        // The leaves' gates in bit order.
+        let mut order = vec![0; bits];
+        for (g, &b) in bit.iter().enumerate() {
+            if b != u32::MAX {
+                order[b as usize] = g as u32;
+            }
+        }
+        let index = Index::new(netlist, &order, options)?;
         let mut table = Table {
-            percepts,
-            leaves,
             channels,
             commands: Vec::with_capacity(entries * channels),
             active: Vec::with_capacity(entries * words),
             words,
             goal: Vec::with_capacity(entries),
             entry: 0,
-            index: None,
+            index,
         };
         let mut values = vec![0.0; nodes.len()];
         let mut blender = Blender::new(options.blend, channels);
@@ -112,37 +122,14 @@ impl Table {
             }
             table.goal.push(values[netlist.goal as usize] > 0.0);
         }
-        // The leaves' gates in bit order.
-        let mut leaves = vec![0; table.percepts.len() + table.leaves.len()];
-        for (g, &b) in bit.iter().enumerate() {
-            if b != u32::MAX {
-                leaves[b as usize] = g as u32;
-            }
-        }
-        if jit {
-            table.index = Index::new(netlist, &leaves, options);
-        }
         Some(table)
     }
 
     /// Finds the entry of `inputs`.
     #[inline(always)]
-    pub fn run(&mut self, inputs: &[f64], threshold: f64) {
-        if let Some(index) = &self.index {
-            // At most the leaves' bits: always an entry.
-            self.entry = index.run(inputs) & (self.goal.len() - 1);
-            return;
-        }
-        let mut entry = 0;
-        for (i, &p) in self.percepts.iter().enumerate() {
-            entry |= ((inputs[p as usize] >= threshold) as usize) << i;
-        }
-        let first = self.percepts.len();
-        for (i, &(op, input, p)) in self.leaves.iter().enumerate() {
-            let v = leaf::<true>(op, inputs[input as usize], p, threshold) == 1.0;
-            entry |= (v as usize) << (first + i);
-        }
-        self.entry = entry;
+    pub fn run(&mut self, inputs: &[f64]) {
+        // At most the leaves' bits: always an entry.
+        self.entry = self.index.run(inputs) & (self.goal.len() - 1);
     }
 
     pub fn activation(&self, block: u32) -> f64 {
