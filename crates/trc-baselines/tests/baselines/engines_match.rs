@@ -9,9 +9,7 @@
 //! (but for max-blended channels whose best contributions tie within
 //! rounding, where they may pick another rule).
 
-mod common;
-
-use common::{Gen, frame};
+use crate::common::{Gen, frame};
 use proptest::prelude::*;
 use trc_baselines::interp::{Interpreter, NaiveCircuit, Tree};
 use trc_eval::{
@@ -284,7 +282,7 @@ fn matches_reference(
     let mut reference = Evaluator::new(netlist, options);
     let reference: &mut dyn Engine = &mut reference;
     let (mut state, mut fast_state) = (State::new(netlist), fast.state());
-    let mut rng = common::Rng(7);
+    let mut rng = crate::common::Rng(7);
     let mut reached = 0;
     for f in 0..frames {
         let (values, _) = frame(&mut rng, netlist);
@@ -342,7 +340,7 @@ fn every_option() -> Vec<EvalOptions> {
 #[test]
 #[cfg(feature = "jit")]
 fn jit_matches_reference_on_long_sequences() {
-    let mut rng = common::Rng(11);
+    let mut rng = crate::common::Rng(11);
     let mut text = String::from("main seq top {\n");
     for i in 0..300 {
         let (a, b) = (rng.below(40), rng.below(40));

@@ -1,7 +1,5 @@
 //! The random program generator and frames shared by the property tests.
 
-#![allow(dead_code)]
-
 use std::collections::HashMap;
 use std::fmt::Write;
 

@@ -10,9 +10,7 @@
 //! Programs are generated from a proptest-chosen seed by a small generator,
 //! so a failure prints the program text and the frame.
 
-mod common;
-
-use common::{Gen, frame};
+use crate::common::{Gen, frame};
 use proptest::prelude::*;
 use trc_baselines::naive;
 use trc_eval::{Blend, Engine, EvalOptions, Evaluator, Mode, State, TNorm};
