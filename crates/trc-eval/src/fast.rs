@@ -5,9 +5,13 @@
 //!
 //! Why a module here and not a crate of its own: the tapes are a private
 //! layout of [`Netlist`] with the same inputs and outputs as the reference
-//! [`Evaluator`], and the engines are kept equal by property tests in this
-//! crate. A separate crate would have to export the IR's internals for no
-//! user.
+//! [`Evaluator`], which the engines are kept equal to by the property tests
+//! in `trc-baselines` (`tests/baselines/engines_match.rs`). A separate crate
+//! would have to export the tapes' internals for no user.
+//!
+//! [`Norm`], [`Blender`] and [`BlockOutputs`] are public only so that
+//! `trc-baselines`' interpreter blends with the very code the engines use,
+//! which keeps the benchmark's comparison about walking, not blending.
 //!
 //! The T-norm and the crisp cut are type and const parameters of every
 //! loop ([`Norm`], `CRISP`), so the six combinations are six monomorphised
