@@ -9,6 +9,7 @@ mod check;
 mod compile_eval;
 mod dot;
 mod fuzz;
+mod help_examples;
 mod netlists;
 mod output;
 mod run;

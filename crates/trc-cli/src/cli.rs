@@ -15,8 +15,9 @@ use trc_eval::{Blend, EvalOptions, Mode, TNorm};
                   into flat EISA netlists and evaluates them, crisp or fuzzy.\n\n\
                   PROGRAM is a `.tr` source or a netlist written by `trc compile` (RON or JSON).",
     after_help = "Examples:\n  \
+                  trc run programs/bar_grab.tr\n  \
                   trc compile programs/bar_grab.tr\n  \
-                  echo '{\"facing_midline_zone\":0.25}' | trc eval programs/bar_grab.tr --mode fuzzy"
+                  trc eval --help"
 )]
 pub struct Cli {
     #[command(subcommand)]
