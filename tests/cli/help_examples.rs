@@ -22,6 +22,13 @@ fn examples(help: &str) -> Vec<String> {
         let Some(text) = line.strip_prefix("  ") else {
             break;
         };
+        // clap wraps help at the terminal's width, or at 100 columns,
+        // wherever its `wrap_help` feature is on (a dependency can turn it on
+        // in a workspace build): a longer example line would print broken.
+        assert!(
+            line.chars().count() <= 100,
+            "an example line over 100 columns:\n{line}"
+        );
         let text = text.trim();
         match text.strip_suffix('\\') {
             Some(head) => {

@@ -36,7 +36,8 @@ pub enum Command {
         after_help = "Each input line is a JSON object of percept values (numbers, or \
         booleans for truth values); each output line is\n{\"active\":{RULE:ACTIVATION,...},\"commands\":{CHANNEL:VALUE,...}}.\n\n\
         Example:\n  \
-        echo '{\"is_grabbing\":0,\"at_bar_center\":0,\"facing_bar\":0,\"on_bar_midline\":0,\"facing_midline_zone\":0.25}' \\\n    \
+        echo '{\"is_grabbing\":0,\"at_bar_center\":0,\"facing_bar\":0,' \\\n    \
+        '\"on_bar_midline\":0,\"facing_midline_zone\":0.25}' \\\n    \
         | trc eval programs/bar_grab.tr --mode fuzzy"
     )]
     Eval(EvalCmdArgs),
