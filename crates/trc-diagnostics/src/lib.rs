@@ -154,14 +154,28 @@ fn floor_char_boundary(text: &str, mut offset: usize) -> usize {
     offset
 }
 
-/// Up to three known names closest to `name`, best first, for "did you mean" hints.
+/// Up to three known names closest to `name`, best first, for "did you mean"
+/// hints: ranked by edit distance (Damerau–Levenshtein, so a transposed or
+/// doubled letter is one edit) to what was typed, and only those within a
+/// third of its length (at least one edit), as rustc suggests names. A
+/// name that merely shares a suffix (`bar_bearing` for `is_grabing`) is
+/// far in edits and is not offered.
 pub fn nearest_names<'a>(name: &str, known: impl IntoIterator<Item = &'a str>) -> Vec<&'a str> {
-    let mut scored: Vec<(f64, &str)> = known
+    let within = (name.chars().count() / 3).max(1);
+    let mut scored: Vec<(usize, &str)> = known
         .into_iter()
-        .map(|k| (strsim::jaro_winkler(name, k), k))
-        .filter(|(score, _)| *score >= 0.7)
+        .map(|k| {
+            // A difference of case alone counts as one edit.
+            let distance = if k.eq_ignore_ascii_case(name) && k != name {
+                1
+            } else {
+                strsim::damerau_levenshtein(name, k)
+            };
+            (distance, k)
+        })
+        .filter(|&(distance, k)| distance <= within && k != name)
         .collect();
-    scored.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(b.1)));
+    scored.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.cmp(b.1)));
     scored.dedup_by(|a, b| a.1 == b.1);
     scored.into_iter().take(3).map(|(_, k)| k).collect()
 }
@@ -194,6 +208,15 @@ mod tests {
     fn nearest_names_ranks_by_similarity() {
         let known = ["facing_bar", "at_bar_center", "is_grabbing"];
         assert_eq!(nearest_names("facing_baar", known), vec!["facing_bar"]);
+        // The typo: only the name a letter away, not those that
+        // share `_b…ing` with it.
+        let botworld = ["is_grabbing", "bar_bearing", "zone_bearing", "bar_distance"];
+        assert_eq!(nearest_names("is_grabing", botworld), vec!["is_grabbing"]);
+        assert_eq!(
+            nearest_names("facnig_bar", ["facing_bar"]),
+            vec!["facing_bar"]
+        );
+        assert_eq!(nearest_names("Move", ["move", "rotate"]), vec!["move"]);
         assert!(nearest_names("zzz", known).is_empty());
         assert_eq!(quote_list(&["a", "b", "c"]), "`a`, `b` or `c`");
     }
