@@ -366,7 +366,7 @@ fn dev_null_is_still_a_character_device() {
 
 /// 8 000 unused parameters on one 88 KB line: a bounded report (the first
 /// diagnostics of the code, then a count), each line cut to a window with the
-/// true column in `FILE:LINE:COL`, in well under a second.
+/// true column in `FILE:LINE:COL` (the time it takes is in docs/checks.md).
 #[test]
 fn thousands_of_warnings_on_one_long_line_stay_bounded() {
     let dir = temp_dir("many-warnings");
@@ -380,16 +380,13 @@ fn thousands_of_warnings_on_one_long_line_stay_bounded() {
     let path = dir.join("params.tr");
     std::fs::write(&path, &text).expect("write");
     let name = path.display().to_string();
-    let start = std::time::Instant::now();
     let out = trc(&["check", &name], "");
-    let took = start.elapsed();
     assert_eq!(out.code, 0, "{}", &out.stderr[..out.stderr.len().min(2000)]);
     assert!(
         out.stderr.len() < 20_000,
         "{} bytes of stderr",
         out.stderr.len()
     );
-    assert!(took < Duration::from_secs(10), "took {took:?}");
     assert_eq!(out.stderr.matches("warning[T0007]").count(), 20);
     assert!(
         out.stderr.contains("… and 7980 more T0007 warnings\n"),

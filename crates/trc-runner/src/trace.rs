@@ -33,6 +33,9 @@ pub struct Writer<O: Write> {
     groups: Vec<(String, Vec<(String, usize)>)>,
     /// The CSV encoder (used by [`Format::Csv`] only).
     csv: Csv,
+    /// A rule's full id, built here on each tick rather than in a new
+    /// string: ids are paths through the instance tree, not stored whole.
+    id: String,
 }
 
 /// Builds CSV records with the `csv` crate, which quotes a field whenever it
@@ -90,6 +93,7 @@ impl<O: Write> Writer<O> {
             out,
             groups: Vec::new(),
             csv: Csv::new(),
+            id: String::new(),
         }
     }
 
@@ -206,7 +210,11 @@ impl<O: Write> Sink for Writer<O> {
                     if k > 0 {
                         out.write_all(b",")?;
                     }
-                    string(out, &netlist.block_id(block).to_string())?;
+                    self.id.clear();
+                    netlist
+                        .write_block_id(block, &mut self.id)
+                        .map_err(io::Error::other)?;
+                    string(out, &self.id)?;
                     out.write_all(b":")?;
                     num(out, a)?;
                 }

@@ -15,26 +15,14 @@ use pest_derive::Parser;
 #[grammar = "../../grammar/tr_lean.pest"]
 struct Lean;
 
+#[path = "support/big_program.rs"]
+mod big_program;
+use big_program::program;
+
 mod full {
     #[derive(pest_derive::Parser)]
     #[grammar = "../../grammar/tr.pest"]
     pub struct Full;
-}
-
-/// The same program as `examples/parse_big.rs`.
-fn program() -> String {
-    let mut text = String::from("main seq big {\n");
-    for i in 0..100_000 {
-        text.push_str(&format!(
-            "    p{} & !p{} | up(x{}, 0, 1) -> move({});\n",
-            i % 50001,
-            (i * 7) % 50001,
-            i % 5,
-            (i % 10) as f64 / 10.0
-        ));
-    }
-    text.push_str("    true -> rotate;\n}\n");
-    text
 }
 
 fn time(f: impl FnOnce()) -> Duration {

@@ -16,14 +16,14 @@
 //!   code outside the contract's, no panic message, no silent failure.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::path::Path;
 
 use proptest::test_runner::TestCaseError;
 use trc_eval::{Blend, ChainEngine, Engine, EvalOptions, Evaluator, JitEngine, Mode, State, TNorm};
 use trc_ir::{InputKind, Netlist};
 
-use super::{Rng, cases, fuzz, located, mutate_with, root, seeds};
+use super::{Rng, cases, fuzz, located, mutate_with, seeds};
+use crate::util::{temp_dir, trc};
 
 const TRUTH: &[&str] = &[
     "is_grabbing",
@@ -439,31 +439,6 @@ fn netlist_case(seed: u64) -> Result<(), TestCaseError> {
     Ok(())
 }
 
-/// Runs the real binary; `stdin` is piped in. Returns the exit code and stderr.
-fn trc(args: &[&str], stdin: &str) -> (i32, String) {
-    use std::io::Write;
-    let mut child = Command::new(env!("CARGO_BIN_EXE_trc"))
-        .args(args)
-        .current_dir(root())
-        .env("NO_COLOR", "1")
-        .stdin(Stdio::piped())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("trc starts");
-    let mut pipe = child.stdin.take().expect("stdin");
-    let input = stdin.to_string();
-    let writer = std::thread::spawn(move || {
-        let _ = pipe.write_all(input.as_bytes());
-    });
-    let out = child.wait_with_output().expect("trc runs");
-    let _ = writer.join();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
 /// A frame line for `netlist` (or for nothing, when it did not compile):
 /// legal values mostly, sometimes one that `trc eval` must reject.
 fn frame_line(rng: &mut Rng, netlist: Option<&Netlist>) -> String {
@@ -481,12 +456,6 @@ fn frame_line(rng: &mut Rng, netlist: Option<&Netlist>) -> String {
         line = mutate_with(rng, &line, &["-7", "1e999", "null", "\"", "true", "}", "2"]);
     }
     line
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("trc-fuzz-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    dir
 }
 
 /// Every command of the binary on `file`; a panic, a signal or an exit code
@@ -519,7 +488,8 @@ fn every_command(file: &Path, frames: &str, context: &str) -> Result<(), TestCas
         (&["bench", p, "--ticks", "20", "--json"], ""),
     ];
     for (args, stdin) in commands {
-        let (code, stderr) = trc(args, stdin);
+        let out = trc(args, stdin);
+        let (code, stderr) = (out.code, out.stderr);
         let ok = matches!(code, 0 | 1 | 3)
             && !stderr.contains("panicked")
             && (code != 1 || !stderr.trim().is_empty());
@@ -534,7 +504,7 @@ fn every_command(file: &Path, frames: &str, context: &str) -> Result<(), TestCas
 }
 
 fn binary_case(seed: u64) -> Result<(), TestCaseError> {
-    let dir = scratch(&format!("{seed:016x}"));
+    let dir = temp_dir(&format!("fuzz-{seed:016x}"));
     let result = binary_case_in(seed, &dir);
     let _ = std::fs::remove_dir_all(&dir);
     result
@@ -545,35 +515,33 @@ fn binary_case_in(seed: u64, dir: &Path) -> Result<(), TestCaseError> {
         static SEEDS: Vec<String> = seeds(&["programs", "tests/check", "tests/circuits"], &["tr"]);
     }
     let mut rng = Rng(seed);
-    {
-        let (name, text) = match rng.below(3) {
-            0 => ("program.tr", generated(seed)),
-            1 => (
-                "program.tr",
-                SEEDS.with(|s| super::mutated(&mut rng, s, super::TOKENS)),
-            ),
-            _ => {
-                let text = edited_netlist(&mut rng);
-                let name = if text.trim_start().starts_with('{') {
-                    "netlist.json"
-                } else {
-                    "netlist.ron"
-                };
-                (name, text)
-            }
-        };
-        let file = dir.join(name);
-        std::fs::write(&file, &text).expect("scratch file");
-        let netlist = if name.ends_with(".tr") {
-            trc_lower::compile(&text, None).ok()
-        } else {
-            Netlist::from_text(&text).ok()
-        };
-        let frames: String = (0..3)
-            .map(|_| frame_line(&mut rng, netlist.as_ref()) + "\n")
-            .collect();
-        every_command(&file, &frames, &text)
-    }
+    let (name, text) = match rng.below(3) {
+        0 => ("program.tr", generated(seed)),
+        1 => (
+            "program.tr",
+            SEEDS.with(|s| super::mutated(&mut rng, s, super::TOKENS)),
+        ),
+        _ => {
+            let text = edited_netlist(&mut rng);
+            let name = if text.trim_start().starts_with('{') {
+                "netlist.json"
+            } else {
+                "netlist.ron"
+            };
+            (name, text)
+        }
+    };
+    let file = dir.join(name);
+    std::fs::write(&file, &text).expect("scratch file");
+    let netlist = if name.ends_with(".tr") {
+        trc_lower::compile(&text, None).ok()
+    } else {
+        Netlist::from_text(&text).ok()
+    };
+    let frames: String = (0..3)
+        .map(|_| frame_line(&mut rng, netlist.as_ref()) + "\n")
+        .collect();
+    every_command(&file, &frames, &text)
 }
 
 #[test]
