@@ -76,10 +76,7 @@ pub fn read_frame(
         }
         Err(e) => {
             // serde_json counts columns in bytes; keep the span on characters.
-            let mut at = (e.column().max(1) - 1).min(text.len());
-            while !text.is_char_boundary(at) {
-                at -= 1;
-            }
+            let at = text.floor_char_boundary(e.column().max(1) - 1);
             let end = text[at..].chars().next().map_or(at, |c| at + c.len_utf8());
             return Err(Box::new(
                 Diagnostic::error(format!("this frame is not valid JSON: {e}"))

@@ -81,7 +81,7 @@ impl<'a> Source<'a> {
 
     /// The 1-based character column of `byte_index` in its line of the true text.
     fn column(&self, byte_index: usize) -> usize {
-        let byte_index = floor_char_boundary(self.text, byte_index.min(self.text.len()));
+        let byte_index = self.text.floor_char_boundary(byte_index);
         let start = self.line_starts[self.line_index(byte_index)];
         self.text[start..byte_index].chars().count() + 1
     }
@@ -114,20 +114,6 @@ impl<'f> Files<'f> for Source<'_> {
             max: self.line_starts.len() - 1,
         })
     }
-}
-
-fn floor_char_boundary(text: &str, mut offset: usize) -> usize {
-    while !text.is_char_boundary(offset) {
-        offset -= 1;
-    }
-    offset
-}
-
-fn ceil_char_boundary(text: &str, mut offset: usize) -> usize {
-    while !text.is_char_boundary(offset) {
-        offset += 1;
-    }
-    offset
 }
 
 /// One line of a [`View`]: where it lies in the true text and in the view's
@@ -195,8 +181,8 @@ impl<'s, 'a> View<'s, 'a> {
                     .nth(n)
                     .map_or(body_end, |(i, _)| from + i)
             };
-            let shown_start = back(floor_char_boundary(true_text, low), CONTEXT_CHARS);
-            let shown_end = ahead(ceil_char_boundary(true_text, high), CONTEXT_CHARS);
+            let shown_start = back(true_text.floor_char_boundary(low), CONTEXT_CHARS);
+            let shown_end = ahead(true_text.ceil_char_boundary(high), CONTEXT_CHARS);
             let prefix = if shown_start > range.start {
                 text.push_str(ELLIPSIS);
                 ELLIPSIS.len()

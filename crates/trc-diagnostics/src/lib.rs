@@ -122,7 +122,7 @@ impl std::error::Error for Diagnostic {}
 
 /// Line and column (both from 1, column in characters) of a byte offset.
 pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let offset = floor_char_boundary(text, offset.min(text.len()));
+    let offset = text.floor_char_boundary(offset);
     let before = &text[..offset];
     let line = before.bytes().filter(|&b| b == b'\n').count() + 1;
     let line_start = before.rfind('\n').map_or(0, |i| i + 1);
@@ -145,13 +145,6 @@ pub fn offset_of(text: &str, line: usize, col: usize) -> usize {
         .char_indices()
         .nth(col.saturating_sub(1))
         .map_or(start + line_end, |(i, _)| start + i)
-}
-
-fn floor_char_boundary(text: &str, mut offset: usize) -> usize {
-    while !text.is_char_boundary(offset) {
-        offset -= 1;
-    }
-    offset
 }
 
 /// Up to three known names closest to `name`, best first, for "did you mean"

@@ -17,12 +17,9 @@ pub enum Step {
 /// The 1-based line and column (in characters) of the element at `path`, or
 /// `None` if the text does not have that shape.
 pub fn line_col(text: &str, path: &[Step]) -> Option<(usize, usize)> {
-    let mut at = offset(text, path)?;
     // Elements start at ASCII bytes in any text that parsed; in any other
     // text, step back to a character boundary rather than slice inside one.
-    while !text.is_char_boundary(at) {
-        at -= 1;
-    }
+    let at = text.floor_char_boundary(offset(text, path)?);
     let before = &text[..at];
     let line = before.matches('\n').count() + 1;
     let line_start = before.rfind('\n').map_or(0, |i| i + 1);
