@@ -412,7 +412,7 @@ fn state_slots(netlist: &Netlist) -> usize {
 
 /// Where the held bindings (CONTRACT-2 §6) start in the state's slots:
 /// after the registers, the memory and the discrete outputs.
-fn held_at(netlist: &Netlist) -> usize {
+pub(crate) fn held_at(netlist: &Netlist) -> usize {
     REGISTER_SLOTS * netlist.registers.len()
         + netlist.memory.len()
         + netlist
@@ -619,13 +619,7 @@ impl<'n> Evaluator<'n> {
                 // conditions are cut already.
                 Node::Chain(c) => {
                     let conds = &self.netlist.tables.chains[c as usize].conds;
-                    let (mut best, mut pick) = (self.values[conds[0] as usize], 0);
-                    for (k, &g) in conds.iter().enumerate().skip(1) {
-                        let v = self.values[g as usize];
-                        if v > best {
-                            (best, pick) = (v, k);
-                        }
-                    }
+                    let (best, pick) = first_max(conds.len(), |k| self.values[conds[k] as usize]);
                     self.picks[c as usize] = pick as u32;
                     best
                 }
@@ -730,15 +724,6 @@ impl<'n> Engine<'n> for Evaluator<'n> {
         let value = |g: NodeId| values[g as usize];
         let act = |b: BlockId| values[net.blocks[b as usize].activate as usize];
         self.persist.update(net, time, state, value, act);
-        // A rule chosen this tick holds the values it was bound to
-        // (CONTRACT-2 §5.3 with §6): the reference alone runs tables.
-        let slots = state.slots_mut();
-        for (k, h) in net.tables.held.iter().enumerate() {
-            let block = net.registers[h.register as usize].block;
-            if act(block) >= 0.5 {
-                slots[self.held_at + k] = value(h.value);
-            }
-        }
     }
 
     fn activation(&self, block: BlockId) -> f64 {
@@ -756,6 +741,24 @@ impl<'n> Engine<'n> for Evaluator<'n> {
     fn faults(&self) -> &[Fault] {
         &self.faults
     }
+}
+
+/// A row chain's value and pick (CONTRACT-2 §6) over its `n ≥ 1`
+/// conditions' values `value(k)`: the maximum, and the first combination
+/// that reaches it. Strict `>`, so a later equal value (and `+0` after
+/// `−0`) never displaces an earlier one: the EISA chain's first maximal
+/// stage quelches the rest. Every engine folds with this one function (the
+/// JIT emits the same comparisons), so they agree on ties by construction.
+#[inline(always)]
+pub(crate) fn first_max(n: usize, value: impl Fn(usize) -> f64) -> (f64, usize) {
+    let (mut best, mut pick) = (value(0), 0);
+    for k in 1..n {
+        let v = value(k);
+        if v > best {
+            (best, pick) = (v, k);
+        }
+    }
+    (best, pick)
 }
 
 /// The most faults one tick can have: one per computed action value, so

@@ -828,8 +828,9 @@ impl<'n> ChainEngine<'n> {
         }));
         let tape = Batched::new(
             &netlist.nodes,
+            &netlist.tables,
             netlist.inputs.len(),
-            &closure(&netlist.nodes, &roots),
+            &closure(&netlist.nodes, &netlist.tables, &roots),
             &roots,
             &options,
         );
@@ -952,9 +953,37 @@ impl<'n> Engine<'n> for ChainEngine<'n> {
     }
 }
 
-/// `roots` and every gate they read, transitively, in index order (the
-/// virtual constants `nodes.len()` and `+ 1` are left out).
-fn closure(nodes: &[Node], roots: &[u32]) -> Vec<u32> {
+/// The gates gate `node` reads as the fast engines compute it: its
+/// operands; for a row chain (CONTRACT-2 §6) its conditions; for a
+/// selector its chain's conditions, then its values. A selector reads the
+/// conditions rather than its chain's pick because the fast engines keep
+/// no pick: each `Select` folds the conditions again ([`first_max`], the
+/// reference's fold) and takes the value at the first maximum, a pure
+/// function of the gates before it that a tape can schedule by depth and
+/// the JIT emit in any function (with no state between two gates).
+/// Allocates nothing.
+pub(super) fn reads<'a>(
+    nodes: &'a [Node],
+    tables: &'a Tables,
+    node: u32,
+) -> impl Iterator<Item = NodeId> + 'a {
+    let node = &nodes[node as usize];
+    let (conds, values): (&[NodeId], &[NodeId]) = match *node {
+        Node::Chain(c) => (&tables.chains[c as usize].conds, &[]),
+        Node::Select(s) => {
+            let sel = &tables.selectors[s as usize];
+            (&tables.chains[sel.chain as usize].conds, &sel.values)
+        }
+        _ => (&[], &[]),
+    };
+    node.operands()
+        .chain(conds.iter().copied())
+        .chain(values.iter().copied())
+}
+
+/// `roots` and every gate they read ([`reads`]), transitively, in index
+/// order (the virtual constants `nodes.len()` and `+ 1` are left out).
+fn closure(nodes: &[Node], tables: &Tables, roots: &[u32]) -> Vec<u32> {
     let mut seen = vec![false; nodes.len()];
     let mut todo: Vec<u32> = roots.to_vec();
     while let Some(g) = todo.pop() {
@@ -962,7 +991,7 @@ fn closure(nodes: &[Node], roots: &[u32]) -> Vec<u32> {
             continue;
         }
         seen[g as usize] = true;
-        todo.extend(nodes[g as usize].operands());
+        todo.extend(reads(nodes, tables, g));
     }
     (0..nodes.len() as u32)
         .filter(|&g| seen[g as usize])

@@ -14,7 +14,7 @@
 //! same state with the same code, which keeps its benchmark about walking a
 //! tree against running compiled code.
 
-use crate::eval::{P, REGISTER_SLOTS, START, STEP, STEP_START, State, current_step};
+use crate::eval::{P, REGISTER_SLOTS, START, STEP, STEP_START, State, current_step, held_at};
 use trc_ir::*;
 
 /// The scratch of steps 2 to 7, sized once for a netlist so that a tick
@@ -39,6 +39,8 @@ pub struct Persist {
     registers: Vec<(BlockId, bool)>,
     timed: Vec<u32>,
     discrete: Vec<u32>,
+    /// Where the held bindings (CONTRACT-2 §6) start in the state's slots.
+    held: usize,
 }
 
 impl Persist {
@@ -69,6 +71,7 @@ impl Persist {
             discrete: (0..netlist.actions.len() as u32)
                 .filter(|&i| netlist.actions[i as usize].discrete.is_some())
                 .collect(),
+            held: held_at(netlist),
         }
     }
 
@@ -212,6 +215,14 @@ impl Persist {
                 s[STEP_START] = f64::NAN;
             }
             s[P] = a;
+        }
+        // A rule chosen this tick holds the values it was bound to
+        // (CONTRACT-2 §5.3 with §6): each held binding's slot takes its
+        // selector's value, after the registers' update.
+        for (k, h) in net.tables.held.iter().enumerate() {
+            if act(net.registers[h.register as usize].block) >= 0.5 {
+                slots[self.held + k] = value(h.value);
+            }
         }
     }
 }

@@ -210,10 +210,11 @@ fn stateful() {
     }
 }
 
-/// CONTRACT-2 §6: row chains, selectors, a held binding and outputs whose channel an
-/// enumerated variable selects, on frames with rows, through the engine
-/// `engine` picks (the reference, which the fast engines leave them to):
-/// the tables are fixed-capacity inputs and the picks a buffer made once.
+/// CONTRACT-2 §6: row chains, selectors, a held binding, outputs whose
+/// channel an enumerated variable selects and a sub-sequence called with
+/// one, on frames with rows, through every engine (the fast ones carry the
+/// held binding and blend the gated outputs in `fast/carry.rs`): the
+/// tables are fixed-capacity inputs and the picks a buffer made once.
 fn tables() {
     const TEXT: &str = "\
 table see(thing: bottle | can | cup, dist, dir: left | centre | right) max 8;
@@ -223,7 +224,12 @@ main seq collect {
     see(T, D, _) & D < 0.3 & up(D, 0, 0.3) or_while see(T, _, _) -> grab(T, D);
     see(bottle, D, Dir) & not see(_, _, centre) -> turn(Dir);
     see(T, D, centre) & see(U, E, _) & D < E    -> approach(T, D), avoid(U);
+    see(T, D, left) & D < 0.8                   -> fetch(T);
     true                                        -> turn(left);
+}
+seq fetch(K) {
+    near -> grab(K, 0.5);
+    true -> turn(right);
 }
 ";
     let netlist = trc_lower::compile(TEXT, None).expect("compiles");
@@ -245,23 +251,25 @@ main seq collect {
         })
         .collect();
     for options in every_option() {
-        let mut engine = engine(&netlist, options);
-        assert_eq!(engine.name(), "reference");
-        let mut state = engine.state();
-        let before = allocations();
-        let mut sink = 0.0;
-        for tick in 0..5_000 {
-            engine.step(&ring[tick % ring.len()], tick as f64 * 0.1, &mut state);
-            sink += engine.commands().iter().sum::<f64>();
-            sink += engine.active().map(|(_, a)| a).sum::<f64>();
+        for mut engine in every_engine(&netlist, options) {
+            let mut state = engine.state();
+            let before = allocations();
+            let mut sink = 0.0;
+            for tick in 0..5_000 {
+                engine.step(&ring[tick % ring.len()], tick as f64 * 0.1, &mut state);
+                sink += engine.commands().iter().sum::<f64>();
+                sink += engine.active().map(|(_, a)| a).sum::<f64>();
+                std::hint::black_box((engine.goal(), engine.faults(), state.memory()));
+            }
+            let after = allocations();
+            assert_eq!(
+                after - before,
+                0,
+                "{options:?} {} allocated during ticks with tables",
+                engine.name()
+            );
+            assert!(sink.is_finite() && sink > 0.0);
         }
-        let after = allocations();
-        assert_eq!(
-            after - before,
-            0,
-            "{options:?} allocated during ticks with tables"
-        );
-        assert!(sink.is_finite() && sink > 0.0);
     }
 }
 

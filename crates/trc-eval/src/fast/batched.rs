@@ -12,10 +12,10 @@
 //! gates asked for (and what they read) get a slot, so gates the chain
 //! computes itself (see [`super::chain`]) cost nothing here.
 
-use super::Norm;
 use super::tape::{Op, TapeBuilder, cut, inner, leaf, member};
-use crate::eval::EvalOptions;
-use trc_ir::Node;
+use super::{Norm, reads};
+use crate::eval::{EvalOptions, first_max};
+use trc_ir::{Node, Tables};
 
 /// Marks a gate without a slot.
 const NO_SLOT: u32 = u32::MAX;
@@ -37,6 +37,9 @@ pub(super) struct Batched {
     a: Vec<u32>,
     b: Vec<u32>,
     params: Vec<[f64; 4]>,
+    /// The operand slots of the row chains and selectors (CONTRACT-2 §6):
+    /// a chain's conditions, a selector's conditions then values.
+    lists: Vec<u32>,
     /// Slots `inputs..base` hold the frame, one per netlist input.
     inputs: u32,
     base: u32,
@@ -53,6 +56,7 @@ impl Batched {
     /// `nodes.len()` and `+ 1` stand for the constants 0 and 1.
     pub fn new(
         nodes: &[Node],
+        tables: &Tables,
         inputs: usize,
         wanted: &[u32],
         roots: &[u32],
@@ -72,7 +76,7 @@ impl Batched {
         }
         for &g in wanted {
             if !matches!(nodes[g as usize], Node::And(..) | Node::Or(..)) {
-                for o in nodes[g as usize].operands() {
+                for o in reads(nodes, tables, g) {
                     folded[o as usize] = false;
                 }
             }
@@ -110,10 +114,7 @@ impl Batched {
         // Gates of one depth never read each other.
         let mut depth = vec![0u32; n];
         for &g in wanted {
-            let deepest = nodes[g as usize]
-                .operands()
-                .map(|o| depth[o as usize])
-                .max();
+            let deepest = reads(nodes, tables, g).map(|o| depth[o as usize]).max();
             depth[g as usize] = match deepest {
                 Some(d) if folded[g as usize] => d,
                 Some(d) => d + 1,
@@ -160,6 +161,7 @@ impl Batched {
             Vec::with_capacity(instrs.len()),
             Vec::with_capacity(instrs.len()),
         );
+        let mut lists = Vec::new();
         for (j, ins) in instrs.iter().enumerate() {
             let end = base + j as u32 + 1;
             // A run never spans two depths: its gates must not read each other.
@@ -174,6 +176,19 @@ impl Batched {
                 debug_assert!(s < base + j as u32, "operand scheduled first");
                 s
             };
+            if let Op::Chain | Op::Select = ins.op {
+                let (conds, values) = match ins.op {
+                    Op::Chain => (&tables.chains[ins.a as usize].conds, &[][..]),
+                    _ => {
+                        let sel = &tables.selectors[ins.a as usize];
+                        (&tables.chains[sel.chain as usize].conds, &sel.values[..])
+                    }
+                };
+                a.push(lists.len() as u32);
+                b.push(conds.len() as u32);
+                lists.extend(conds.iter().chain(values).map(|&g| at(g)));
+                continue;
+            }
             a.push(if ins.op.is_leaf() { ins.a } else { at(ins.a) });
             b.push(if ins.op.reads_param() {
                 ins.b
@@ -187,6 +202,7 @@ impl Batched {
             a,
             b,
             params: builder.params,
+            lists,
             inputs: input_base,
             base,
             slot,
@@ -230,7 +246,7 @@ impl Batched {
             *v = cut::<CRISP>(x, threshold);
         }
         let base = self.base as usize;
-        let params = &self.params;
+        let (params, lists) = (&self.params, &self.lists);
         let mut start = base;
         for run in &self.runs {
             let end = run.end as usize;
@@ -247,6 +263,21 @@ impl Batched {
                 (leaves: $($l:ident),*; members: $($m:ident),*; gates: $($g:ident),*) => {
                     match run.op {
                         Op::Percept => unreachable!("percepts are read in place"),
+                        // The reference's fold, on the conditions' slots.
+                        Op::Chain => {
+                            for ((d, &at), &n) in dst.iter_mut().zip(a).zip(b) {
+                                let conds = &lists[at as usize..(at + n) as usize];
+                                *d = first_max(conds.len(), |k| src[conds[k] as usize]).0;
+                            }
+                        }
+                        Op::Select => {
+                            for ((d, &at), &n) in dst.iter_mut().zip(a).zip(b) {
+                                let list = &lists[at as usize..(at + 2 * n) as usize];
+                                let (conds, values) = list.split_at(n as usize);
+                                let pick = first_max(conds.len(), |k| src[conds[k] as usize]).1;
+                                *d = src[values[pick] as usize];
+                            }
+                        }
                         $(Op::$l => {
                             for ((d, &i), &j) in dst.iter_mut().zip(a).zip(b) {
                                 let (x, p) = (inputs[i as usize], params[j as usize]);

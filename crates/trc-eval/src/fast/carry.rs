@@ -42,6 +42,7 @@ use super::{Blender, LukasiewiczNorm, MinNorm, ProductNorm, closure};
 use crate::dispatch;
 use crate::eval::{
     EvalOptions, Fault, Mode, P, REGISTER_SLOTS, START, State, TNorm, contribution, fault_capacity,
+    held_at,
 };
 use crate::state::{Leaf, Persist};
 use trc_ir::*;
@@ -71,6 +72,23 @@ pub(super) struct Carry {
     /// The blocks whose activation is their own gate's value, with its
     /// slot on the tape.
     own: Vec<(BlockId, u32)>,
+    /// Per action output, the gate that selects its channel (CONTRACT-2
+    /// §6's gated outputs; `NodeId::MAX` for none), empty without any.
+    gate_of: Vec<NodeId>,
+}
+
+/// A gate the copy reads as an input: a state leaf, or a held binding
+/// (CONTRACT-2 §6's `Bound`, a number, NaN until first written).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Read {
+    Leaf(Leaf),
+    Bound(u32),
+}
+
+impl Read {
+    fn is_truth(self) -> bool {
+        matches!(self, Read::Leaf(leaf) if leaf.is_truth())
+    }
 }
 
 /// The copy's blocks and instances when `commit_while` makes them differ
@@ -117,7 +135,7 @@ impl Copy<'_> {
         let mut stack = vec![(root, 0usize)];
         while let Some((i, pos)) = stack.pop() {
             if pos == 0 {
-                let mut enable = self.netlist.instances[i].enable;
+                let mut enable = called_from(self.netlist, &self.netlist.instances[i]);
                 for j in 0..self.gates[i].len() {
                     let quelch = self.gates[i][j];
                     let b = self.push(EisaBlock {
@@ -189,6 +207,17 @@ fn gating(nodes: &[Node], from: NodeId, to: NodeId) -> Option<Vec<NodeId>> {
     None
 }
 
+/// What instance `inst`'s chain starts from: its caller's Activate, or
+/// the entry's Enable. A call with an enumerated run-time argument
+/// (CONTRACT-2 §6) enables one instance per value, `T(Activate, value
+/// holds)`, which the copy gates as it gates `commit_while`'s first Enable.
+fn called_from(netlist: &Netlist, inst: &Instance) -> NodeId {
+    match inst.caller {
+        Some(c) => netlist.blocks[c as usize].activate,
+        None => inst.enable,
+    }
+}
+
 /// `Ok(None)` when every block is already in the chain shape, `Err` when
 /// the copy cannot be put in it (declined).
 fn rechain(netlist: &Netlist, nodes: &mut Vec<Node>) -> Result<Option<Rechained>, ()> {
@@ -198,10 +227,11 @@ fn rechain(netlist: &Netlist, nodes: &mut Vec<Node>) -> Result<Option<Rechained>
         .map(|inst| {
             // An instance without blocks is no netlist `lower` makes.
             let first = netlist.blocks[*inst.blocks.first().ok_or(())? as usize].enable;
-            if first == inst.enable {
+            let from = called_from(netlist, inst);
+            if first == from {
                 Ok(Vec::new())
             } else {
-                gating(nodes, inst.enable, first).ok_or(())
+                gating(nodes, from, first).ok_or(())
             }
         })
         .collect::<Result<_, _>>()?;
@@ -300,6 +330,8 @@ fn rechain(netlist: &Netlist, nodes: &mut Vec<Node>) -> Result<Option<Rechained>
         .map(|((inst, blocks), caller)| Instance {
             caller,
             blocks,
+            // Its gates are blocks of the copy now.
+            enable: called_from(netlist, inst),
             ..inst.clone()
         })
         .collect();
@@ -315,14 +347,26 @@ fn rechain(netlist: &Netlist, nodes: &mut Vec<Node>) -> Result<Option<Rechained>
 /// its state; `Some(None)` for a stateless netlist, `None` for one the
 /// fast engines decline.
 pub(super) fn split(netlist: &Netlist, options: &EvalOptions) -> Option<Option<(Netlist, Carry)>> {
-    if !netlist.is_stateful() {
+    let tables = &netlist.tables;
+    // CONTRACT-2 §6 needs the carry without §5's state too: gated outputs
+    // act with an activation that is not their block's, and a call with
+    // an enumerated run-time argument gates its instances' Enable.
+    let gated_calls = netlist
+        .instances
+        .iter()
+        .any(|i| i.enable != called_from(netlist, i));
+    if !netlist.is_stateful() && tables.held.is_empty() && tables.gated.is_empty() && !gated_calls {
         return Some(None);
     }
     let n = netlist.inputs.len();
-    let mut leaves: Vec<Leaf> = Vec::new();
+    let mut leaves: Vec<Read> = Vec::new();
     let mut nodes = Vec::with_capacity(netlist.nodes.len());
     for node in &netlist.nodes {
-        nodes.push(match Leaf::of(node) {
+        let read = match *node {
+            Node::Bound(b) => Some(Read::Bound(b)),
+            _ => Leaf::of(node).map(Read::Leaf),
+        };
+        nodes.push(match read {
             Some(leaf) => {
                 let j = match leaves.iter().position(|&l| l == leaf) {
                     Some(j) => j,
@@ -356,6 +400,7 @@ pub(super) fn split(netlist: &Netlist, options: &EvalOptions) -> Option<Option<(
     let rechained = rechain(netlist, &mut nodes).ok()?;
     // A rechained copy's activations are not the netlist's: blended here.
     let blend_here = rechained.is_some()
+        || !tables.gated.is_empty()
         || netlist
             .actions
             .iter()
@@ -389,6 +434,13 @@ pub(super) fn split(netlist: &Netlist, options: &EvalOptions) -> Option<Option<(
         registers: Vec::new(),
         memory: Vec::new(),
         writes: Vec::new(),
+        // The row chains and selectors stay, gates of the copy; the held
+        // bindings and the gated outputs are the carry's.
+        tables: Tables {
+            held: Vec::new(),
+            gated: Vec::new(),
+            ..tables.clone()
+        },
         ..netlist.clone()
     };
     let node_of = |v: ActionValue| match v {
@@ -408,13 +460,16 @@ pub(super) fn split(netlist: &Netlist, options: &EvalOptions) -> Option<Option<(
                 .filter_map(|a| node_of(a.value)),
         )
         .chain(own.iter().map(|&(_, g)| g))
+        .chain(tables.held.iter().map(|h| h.value))
+        .chain(tables.gated.iter().map(|g| g.when))
         .collect();
     roots.sort_unstable();
     roots.dedup();
     let tape = Batched::new(
         &copy.nodes,
+        &copy.tables,
         copy.inputs.len(),
-        &closure(&copy.nodes, &roots),
+        &closure(&copy.nodes, &copy.tables, &roots),
         &roots,
         options,
     );
@@ -427,11 +482,12 @@ pub(super) fn split(netlist: &Netlist, options: &EvalOptions) -> Option<Option<(
             .map(|&leaf| {
                 let memory = REGISTER_SLOTS * netlist.registers.len();
                 let slot = match leaf {
-                    Leaf::Held(r) => REGISTER_SLOTS * r as usize + P,
-                    Leaf::Age(r) => REGISTER_SLOTS * r as usize + START,
-                    Leaf::Mem(m) | Leaf::MemValue(m) => memory + m as usize,
+                    Read::Leaf(Leaf::Held(r)) => REGISTER_SLOTS * r as usize + P,
+                    Read::Leaf(Leaf::Age(r)) => REGISTER_SLOTS * r as usize + START,
+                    Read::Leaf(Leaf::Mem(m) | Leaf::MemValue(m)) => memory + m as usize,
+                    Read::Bound(b) => held_at(netlist) + b as usize,
                 };
-                (slot as u32, matches!(leaf, Leaf::Age(_)))
+                (slot as u32, matches!(leaf, Read::Leaf(Leaf::Age(_))))
             })
             .collect(),
         values: tape.values(),
@@ -447,6 +503,15 @@ pub(super) fn split(netlist: &Netlist, options: &EvalOptions) -> Option<Option<(
         act: vec![0.0; map.len()],
         map,
         own,
+        gate_of: if tables.gated.is_empty() {
+            Vec::new()
+        } else {
+            let mut g = vec![NodeId::MAX; netlist.actions.len()];
+            for out in &tables.gated {
+                g[out.output as usize] = out.when;
+            }
+            g
+        },
     };
     Some(Some((copy, carry)))
 }
@@ -512,7 +577,15 @@ impl Carry {
             blender.start();
             faults.clear();
             for (i, out) in net.actions.iter().enumerate() {
-                let a = self.persist.acting(net, i, out, act(out.block));
+                let mut a = self.persist.acting(net, i, out, act(out.block));
+                // An output whose channel an enumerated variable selects
+                // acts only while the variable has that channel's value.
+                if let Some(&g) = self.gate_of.get(i)
+                    && g != NodeId::MAX
+                    && value(g) < 0.5
+                {
+                    a = 0.0;
+                }
                 let v = contribution(i, out, a, value, faults);
                 blender.add(out.channel as usize, a, v);
             }

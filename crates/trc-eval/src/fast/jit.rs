@@ -86,8 +86,8 @@ use cranelift_jit::{JITBuilder, JITModule};
 use cranelift_module::{FuncId, Linkage, Module, default_libcall_names};
 use rustc_hash::FxHashMap;
 
-use super::Actions;
 use super::shape::Shape;
+use super::{Actions, reads};
 use crate::eval::{Blend, EvalOptions, Mode, TNorm};
 use trc_ir::{ActionValue, BinaryOp, Compare, Membership, Netlist, Node, UnaryOp};
 
@@ -587,7 +587,7 @@ impl Sharing {
                 if first[x] == u32::MAX {
                     first[x] = f as u32;
                 }
-                todo.extend(nodes[x].operands());
+                todo.extend(reads(nodes, &netlist.tables, x as u32));
                 visits += 1;
                 // The code's own budget would reject such a netlist anyway.
                 if visits > 4 * n + 1024 {
@@ -1246,7 +1246,7 @@ impl Emit<'_, '_> {
             if seen > 256 || self.shared.get(x as usize).is_some_and(|&s| s != u32::MAX) {
                 return false;
             }
-            todo.extend(self.nodes[x as usize].operands());
+            todo.extend(reads(self.nodes, &self.netlist.tables, x));
         }
         true
     }
@@ -1457,7 +1457,9 @@ impl<'a, 'f> Emit<'a, 'f> {
                 continue;
             }
             cone.push(x);
-            self.m.todo.extend(self.nodes[x as usize].operands());
+            self.m
+                .todo
+                .extend(reads(self.nodes, &self.netlist.tables, x));
         }
         cone.sort_unstable();
         subs.sort_unstable();
@@ -1666,10 +1668,67 @@ impl<'a, 'f> Emit<'a, 'f> {
                     self.member_of(m, x)
                 }
             }
-            Node::Chain(_) | Node::Select(_) | Node::Bound(_) => {
-                unreachable!("Shape::of declines netlists with tables")
+            Node::Chain(c) => {
+                let conds = &self.netlist.tables.chains[c as usize].conds;
+                if crisp {
+                    // The maximum of bits is their `or`.
+                    let mut best = self.operand(conds[0]);
+                    for &g in &conds[1..] {
+                        let x = self.operand(g);
+                        best = self.b.ins().bor(best, x);
+                    }
+                    best
+                } else {
+                    self.first_max(conds, &[]).0
+                }
+            }
+            Node::Select(s) => {
+                let sel = &self.netlist.tables.selectors[s as usize];
+                let conds = &self.netlist.tables.chains[sel.chain as usize].conds;
+                if crisp {
+                    // The first true condition's value (the first one's
+                    // when none is): selects from the last condition to
+                    // the first, so the earliest true one is applied last.
+                    let mut v = self.operand(sel.values[0]);
+                    for (&g, &x) in conds.iter().zip(&sel.values).skip(1).rev() {
+                        let (bit, x) = (self.operand(g), self.operand(x));
+                        v = self.select_f64(bit, x, v);
+                    }
+                    // A true first condition picks the first value, however
+                    // many later ones hold.
+                    let (bit, x) = (self.operand(conds[0]), self.operand(sel.values[0]));
+                    self.select_f64(bit, x, v)
+                } else {
+                    self.first_max(conds, &sel.values).1
+                }
+            }
+            Node::Bound(_) => {
+                unreachable!("the fast engines read held bindings as inputs (`carry`)")
             }
         }
+    }
+
+    /// Fuzzy: the reference's fold ([`first_max`](crate::eval::first_max))
+    /// over the values of `conds`, with the value of `values` at the pick
+    /// (`values` empty for a chain alone): `c > best` is an ordered `fcmp`,
+    /// false on NaN as `>` is, and +0 does not displace −0, so each step is
+    /// the reference's. The choices are integer selects ([`Self::select_f64`]).
+    fn first_max(&mut self, conds: &[u32], values: &[u32]) -> (Value, Value) {
+        let mut best = self.operand(conds[0]);
+        let mut picked = match values.first() {
+            Some(&v) => self.operand(v),
+            None => best,
+        };
+        for (k, &g) in conds.iter().enumerate().skip(1) {
+            let c = self.operand(g);
+            let gt = self.b.ins().fcmp(FloatCC::GreaterThan, c, best);
+            best = self.select_f64(gt, c, best);
+            if let Some(&v) = values.get(k) {
+                let v = self.operand(v);
+                picked = self.select_f64(gt, v, picked);
+            }
+        }
+        (best, picked)
     }
 
     /// A membership function of a computed number, cut: `member_of(m, x) ≥

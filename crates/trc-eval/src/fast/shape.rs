@@ -58,9 +58,12 @@ pub(super) fn partner(nodes: &[Node], node: u32, enable: u32) -> Option<(u32, bo
 
 impl Shape {
     pub fn of(netlist: &Netlist) -> Option<Shape> {
-        // Row chains and selectors (CONTRACT-2 §6) are the reference's
-        // alone for now: both fast engines decline them here.
-        if netlist.has_tables() {
+        // Row chains and selectors (CONTRACT-2 §6) are gates like any other
+        // for the fast engines (`super::reads`). Held bindings are state and
+        // gated outputs an activation that is not the block's: both are
+        // `carry`'s, whose copy has neither; a netlist still holding them
+        // was not split, and is declined.
+        if !netlist.tables.held.is_empty() || !netlist.tables.gated.is_empty() {
             return None;
         }
         let nodes = &netlist.nodes;

@@ -65,6 +65,13 @@ impl Table {
     /// commands (as the crisp walk blends) when every action value is a
     /// literal.
     pub fn new(netlist: &Netlist, options: &EvalOptions, actions: &mut Actions) -> Option<Table> {
+        // Row chains and selectors (CONTRACT-2 §6) are not tabulated: a
+        // selector's value is a number, not a function of bits, and a rule
+        // over a table has a leaf per slot and field, past the table's
+        // bound but for the smallest tables. The crisp walk runs them.
+        if !netlist.tables.chains.is_empty() || !netlist.tables.selectors.is_empty() {
+            return None;
+        }
         let computed = netlist
             .actions
             .iter()

@@ -66,6 +66,12 @@ pub(super) enum Op {
     CmpGe,
     CmpEq,
     CmpNe,
+    /// CONTRACT-2 §6 (batched tape only): a row chain's maximum over its
+    /// conditions, and a selector's value at the chain's first maximum
+    /// (which it finds again: the tape keeps no pick). `a` is where their
+    /// slots start in the tape's operand lists, `b` how many conditions.
+    Chain,
+    Select,
 }
 
 /// One gate: `values[dst] = op(a, b)`. For leaves `a` is the input and `b`
@@ -271,8 +277,12 @@ impl TapeBuilder {
                 Membership::Tri(p, q, r) => (Op::OfTri, x, param([p, q, r, 0.0])),
                 Membership::Trap(p, q, r, w) => (Op::OfTrap, x, param([p, q, r, w])),
             },
-            Node::Chain(_) | Node::Select(_) | Node::Bound(_) => {
-                unreachable!("Shape::of declines netlists with tables")
+            // The chain's or selector's index: the batched tape lays out
+            // its operand lists.
+            Node::Chain(c) => (Op::Chain, c, 0),
+            Node::Select(s) => (Op::Select, s, 0),
+            Node::Bound(_) => {
+                unreachable!("the fast engines read held bindings as inputs (`carry`)")
             }
         };
         Some(Instr { op, dst: i, a, b })
