@@ -322,12 +322,20 @@ fn trc_eval_reads_tables_from_source_and_from_a_compiled_netlist() {
 }
 
 #[test]
-fn the_fast_engines_decline_tables_and_the_reference_runs_them() {
+fn the_fast_engines_run_tables() {
     let net = compile(COLLECT);
     for options in [crisp(), fuzzy(TNorm::Product)] {
-        assert!(trc_eval::JitEngine::new(&net, options).is_none());
-        assert!(trc_eval::ChainEngine::new(&net, options).is_none());
-        assert_eq!(trc_eval::engine(&net, options).name(), "reference");
+        assert_eq!(
+            trc_eval::JitEngine::new(&net, options).is_some(),
+            cfg!(feature = "jit")
+        );
+        assert!(trc_eval::ChainEngine::new(&net, options).is_some());
+        let fast = if cfg!(feature = "jit") {
+            "jit"
+        } else {
+            "chain"
+        };
+        assert_eq!(trc_eval::engine(&net, options).name(), fast);
     }
 }
 
