@@ -34,6 +34,17 @@
 //!   for its offsets).
 //! - [`Evaluator`], the reference, for a hand-made netlist not in the shape
 //!   `lower` produces (`shape`), which both fast engines rely on.
+//!
+//! CONTRACT-2 §6's tables run on both fast engines (`docs/netlist.md`,
+//! "Tables"). A row chain and a selector are gates with lists of operands
+//! ([`reads`]): a `Select` folds its chain's conditions again rather than
+//! reading a pick the `Chain` left, so neither engine needs state between
+//! two gates, and the set-up passes (closure, depth, cones, sharing) follow
+//! `reads` where they followed `Node::operands`. Held bindings, gated
+//! outputs and instances enabled by a run-time argument go through `carry`,
+//! as §5's state does. One path each, so a netlist without tables takes
+//! exactly the code it took before (the tape's extra operations are arms of
+//! a match per run, never reached).
 
 use crate::eval::{
     Blend, Engine, EvalOptions, Evaluator, Fault, Mode, State, TNorm, action_value, fault_capacity,
@@ -957,11 +968,11 @@ impl<'n> Engine<'n> for ChainEngine<'n> {
 /// operands; for a row chain (CONTRACT-2 §6) its conditions; for a
 /// selector its chain's conditions, then its values. A selector reads the
 /// conditions rather than its chain's pick because the fast engines keep
-/// no pick: each `Select` folds the conditions again ([`first_max`], the
-/// reference's fold) and takes the value at the first maximum, a pure
-/// function of the gates before it that a tape can schedule by depth and
-/// the JIT emit in any function (with no state between two gates).
-/// Allocates nothing.
+/// no pick: each `Select` folds the conditions again (the reference's
+/// fold, [`first_max`](crate::eval::first_max)) and takes the value at the
+/// first maximum, a pure function of the gates before it that a tape can
+/// schedule by depth and the JIT emit in any function (with no state
+/// between two gates). Allocates nothing.
 pub(super) fn reads<'a>(
     nodes: &'a [Node],
     tables: &'a Tables,

@@ -6,6 +6,12 @@
 //!
 //! A hand-edited netlist of another shape is still evaluated correctly: the
 //! strategies that need the shape decline it and the full tape runs.
+//!
+//! Row chains and selectors (CONTRACT-2 §6) are gates to the shape, whose
+//! blocks' inputs they may be. What is not the chain walk's stays out of
+//! it: held bindings (state) and gated outputs (an activation that is not
+//! the block's) are `carry`'s, whose stateless copy has neither, so a
+//! netlist that still holds them is declined here.
 
 use trc_ir::{Netlist, Node};
 
