@@ -1671,13 +1671,7 @@ impl<'a, 'f> Emit<'a, 'f> {
             Node::Chain(c) => {
                 let conds = &self.netlist.tables.chains[c as usize].conds;
                 if crisp {
-                    // The maximum of bits is their `or`.
-                    let mut best = self.operand(conds[0]);
-                    for &g in &conds[1..] {
-                        let x = self.operand(g);
-                        best = self.b.ins().bor(best, x);
-                    }
-                    best
+                    self.first_true(conds, &[]).0
                 } else {
                     self.first_max(conds, &[]).0
                 }
@@ -1686,18 +1680,9 @@ impl<'a, 'f> Emit<'a, 'f> {
                 let sel = &self.netlist.tables.selectors[s as usize];
                 let conds = &self.netlist.tables.chains[sel.chain as usize].conds;
                 if crisp {
-                    // The first true condition's value (the first one's
-                    // when none is): selects from the last condition to
-                    // the first, so the earliest true one is applied last.
-                    let mut v = self.operand(sel.values[0]);
-                    for (&g, &x) in conds.iter().zip(&sel.values).skip(1).rev() {
-                        let (bit, x) = (self.operand(g), self.operand(x));
-                        v = self.select_f64(bit, x, v);
-                    }
-                    // A true first condition picks the first value, however
-                    // many later ones hold.
-                    let (bit, x) = (self.operand(conds[0]), self.operand(sel.values[0]));
-                    self.select_f64(bit, x, v)
+                    self.first_true(conds, &sel.values)
+                        .1
+                        .expect("one value per condition")
                 } else {
                     self.first_max(conds, &sel.values).1
                 }
@@ -1706,6 +1691,50 @@ impl<'a, 'f> Emit<'a, 'f> {
                 unreachable!("the fast engines read held bindings as inputs (`carry`)")
             }
         }
+    }
+
+    /// Crisp: whether any of the bits `conds` is set (the maximum of 0s
+    /// and 1s), and the value of `values` at the first set one (the first
+    /// value when none is), the reference's pick on bits (`values` empty
+    /// for a chain alone). A tree of pairs, `(a | b, a ? x : y)`, which is
+    /// associative on bits, so the dependency chain is log₂ n deep rather
+    /// than n (the fuzzy fold cannot be reassociated: a NaN condition would
+    /// pick differently).
+    fn first_true(&mut self, conds: &[u32], values: &[u32]) -> (Value, Option<Value>) {
+        let mut level: Vec<(Value, Option<Value>)> = conds
+            .iter()
+            .enumerate()
+            .map(|(k, &g)| {
+                let bit = self.operand(g);
+                (bit, values.get(k).map(|&v| self.operand(v)))
+            })
+            .collect();
+        while level.len() > 1 {
+            let mut next = Vec::with_capacity(level.len().div_ceil(2));
+            for pair in level.chunks(2) {
+                next.push(match *pair {
+                    [(a, x), (b, y)] => {
+                        let bit = self.b.ins().bor(a, b);
+                        let v = match (x, y) {
+                            (Some(x), Some(y)) => Some(self.select_f64(a, x, y)),
+                            _ => None,
+                        };
+                        (bit, v)
+                    }
+                    [one] => one,
+                    _ => unreachable!("chunks of two"),
+                });
+            }
+            level = next;
+        }
+        let (any, v) = level[0];
+        // With no bit set the tree's value is the last one; the
+        // reference's pick is then the first.
+        let v = v.map(|v| {
+            let first = self.operand(values[0]);
+            self.select_f64(any, v, first)
+        });
+        (any, v)
     }
 
     /// Fuzzy: the reference's fold ([`first_max`](crate::eval::first_max))
