@@ -45,7 +45,10 @@ fn worlds(which: Worlds) -> Vec<String> {
 
 /// Programs for a world other than Botworld: each is driven, to its goal
 /// in both modes, by the test its header names.
-pub const SCRIPTED: &[(&str, &str)] = &[("bottle_collector.tr", "tests/cli/bottles.rs")];
+pub const SCRIPTED: &[(&str, &str)] = &[
+    ("bottle_collector.tr", "tests/cli/bottles.rs"),
+    ("tower_builder.tr", "tests/cli/blocks.rs"),
+];
 
 #[test]
 fn every_program_reaches_its_goal_where_its_header_says() {

@@ -5,6 +5,7 @@
 
 mod bad;
 mod bench;
+mod blocks;
 mod bottles;
 mod check;
 mod compile_eval;
