@@ -313,12 +313,14 @@ fn the_tower_builder_builds_every_tower_of_5_and_of_8_blocks() {
                 .collect();
             eval.finish();
             let actions: Vec<usize> = episodes.iter().map(|e| e.actions).collect();
-            println!(
-                "{mode}, {n} blocks: {EPISODES} towers, {} actions, at most {} (bound {})",
+            let (total, most) = (
                 actions.iter().sum::<usize>(),
-                actions.iter().max().unwrap(),
-                4 * n
+                *actions.iter().max().unwrap(),
             );
+            println!("{mode}, {n} blocks: {EPISODES} towers, {total} actions, at most {most}");
+            // The figures docs/language.md gives.
+            let documented = if n == 5 { (1111, 16) } else { (2162, 26) };
+            assert_eq!((total, most), documented, "{mode}, {n} blocks");
             // Every rule leads somewhere: the starts need each of them.
             for r in 1..=5 {
                 let rule = format!("build_tower.{r}");
@@ -387,4 +389,41 @@ fn the_blocks_world_applies_legal_actions_only() {
     );
     assert!(action(&json!({"pickup": 2.0, "stack": 1.0, "put_down": 0.0}), 3).is_err());
     assert!(action(&json!({"pickup": 0.5, "stack": 0.0, "put_down": 0.0}), 3).is_err());
+}
+
+/// docs/language.md shows the program as it is shipped (without its
+/// comments), and the `echo … | trc eval` examples of the docs and of the
+/// program's header print what the docs say.
+#[test]
+fn the_language_docs_show_the_tower_builder_as_shipped() {
+    let docs = std::fs::read_to_string(root().join("docs/language.md")).unwrap();
+    let section = &docs[docs
+        .find("### Worked example: a tower builder")
+        .expect("the section")..];
+    let blocks: Vec<&str> = section.split("```\n").skip(1).step_by(2).take(2).collect();
+    let code = |text: &str| -> Vec<String> {
+        text.lines()
+            .map(str::trim_end)
+            .filter(|l| !l.is_empty() && !l.trim_start().starts_with("//"))
+            .map(String::from)
+            .collect()
+    };
+    let shipped = std::fs::read_to_string(root().join(PROGRAM)).unwrap();
+    assert_eq!(code(blocks[0]), code(&shipped));
+    let printed = section
+        .split("prints `")
+        .nth(1)
+        .and_then(|s| s.split('`').next())
+        .expect("the printed line");
+    for text in [blocks[1], &shipped] {
+        let frame = text.split("echo '").nth(1).expect("an echo");
+        let frame = frame.split('\'').next().unwrap();
+        let out = crate::util::trc(&["eval", PROGRAM], &format!("{frame}\n"));
+        assert_eq!(out.code, 0, "{}", out.stderr);
+        assert_eq!(out.stdout.trim_end(), printed);
+    }
+    assert!(
+        shipped.contains("(`\"pickup\":2.0`)"),
+        "the header's answer"
+    );
 }

@@ -171,15 +171,17 @@ impl<'a> Builder<'a> {
                             .with_code("E0144")
                             .with_primary(span.clone(), "used as a number here")
                             .with_secondary(v.at.clone(), "bound here")
-                            .with_help(if matches!(v.ty, FieldType::Name) {
-                                // Free text selects no channel either (E0144
-                                // at an enumerated argument): only compared.
-                                "compare it with `==`/`!=`; to pass a thing on to an \
+                            .with_help(
+                                if matches!(v.ty, FieldType::Name) {
+                                    // Free text selects no channel either (E0144
+                                    // at an enumerated argument): only compared.
+                                    "compare it with `==`/`!=`; to pass a thing on to an \
                                  action, identify it by a numeric field instead"
-                            } else {
-                                "compare it with `==`/`!=`, or pass it to an action's \
+                                } else {
+                                    "compare it with `==`/`!=`, or pass it to an action's \
                                  enumerated argument"
-                            }),
+                                },
+                            ),
                             env,
                         ));
                     }
