@@ -425,3 +425,89 @@ fn arithmetic_counterexamples_are_confirmed_or_unknown() {
     assert!(out.stderr.contains("note[T0013]"), "{}", out.stderr);
     assert!(!out.stderr.contains("not complete"), "{}", out.stderr);
 }
+
+/// CONTRACT-2 §7: a counterexample of a program with tables is a frame a
+/// user could send, rows and all, and evaluating the circuit on it fires
+/// no rule of the sequence. The solver fills slots out of order and fields
+/// with any number; what is printed has the rows first, enumerated values
+/// by name and texts quoted.
+#[test]
+fn table_counterexamples_are_frames_the_circuit_confirms() {
+    let dir = temp_dir("table_check");
+    let programs = [
+        // An empty table, or a row whose distance is too far.
+        (
+            "near",
+            "table see(thing: a | b, d) max 2;\n\
+             main seq s {\n    see(T, D) & D < 1 -> go(T);\n    x -> rest;\n}\n",
+            "see = [",
+        ),
+        // A `name` field compared with a text, and one compared with
+        // nothing the program names.
+        (
+            "names",
+            "table bar(id: name, d) max 3;\n\
+             main seq s {\n    bar(I, D) & I == gold -> fetch(D);\n    \
+             bar(I, D) & I != gold & D < 0.5 -> skip;\n    not bar(_, _) -> search;\n}\n",
+            "bar = [[\"other1\", ",
+        ),
+        // Two tables, negation as failure and an enumerated literal.
+        (
+            "blocks",
+            "table on(top: a | b | c, below: a | b | c | floor) max 4;\n\
+             table holding(block: a | b | c) max 1;\n\
+             main seq s {\n    holding(B) & not on(_, c) -> put(B);\n    \
+             on(X, floor) & not on(_, X) -> pick(X);\n}\n",
+            "on = [",
+        ),
+    ];
+    for (name, source, rows) in programs {
+        let path = dir.join(format!("{name}.tr"));
+        std::fs::write(&path, source).unwrap();
+        let path = path.display().to_string();
+        let out = trc(&["check", &path], "");
+        assert_eq!(out.code, 0, "{name}: {}", out.stderr);
+        let when = out
+            .stderr
+            .split("no rule fires when ")
+            .nth(1)
+            .unwrap_or_else(|| panic!("{name}: a counterexample: {}", out.stderr));
+        let when = when.lines().next().unwrap();
+        assert!(when.contains(rows), "{name}: the table's rows: {when}");
+        let frame = frame_json(when);
+        let eval = trc(&["eval", &path], &format!("{frame}\n"));
+        assert_eq!(eval.code, 0, "{name}: {frame}: {}", eval.stderr);
+        assert!(
+            eval.stdout.contains("\"active\":{}"),
+            "{name}: {frame} fires a rule: {}",
+            eval.stdout
+        );
+    }
+}
+
+/// `k = v, t = [[…], …]` as a JSON frame: the assignments are split at
+/// the commas outside brackets.
+fn frame_json(when: &str) -> String {
+    let mut parts = Vec::new();
+    let (mut depth, mut start) = (0, 0);
+    for (i, c) in when.char_indices() {
+        match c {
+            '[' => depth += 1,
+            ']' => depth -= 1,
+            ',' if depth == 0 => {
+                parts.push(&when[start..i]);
+                start = i + 1;
+            }
+            _ => {}
+        }
+    }
+    parts.push(&when[start..]);
+    let fields: Vec<String> = parts
+        .iter()
+        .map(|p| {
+            let (key, value) = p.split_once(" = ").expect("key = value");
+            format!("{:?}: {}", key.trim(), value.trim())
+        })
+        .collect();
+    format!("{{{}}}", fields.join(", "))
+}

@@ -14,7 +14,7 @@
 //! always gets the same answer.
 
 use trc_eval::{Engine, EvalOptions, Evaluator, Mode, State};
-use trc_ir::{InputId, InputKind, MemoryId, Netlist, Node, NodeId, RegisterId};
+use trc_ir::{FieldKind, InputId, InputKind, MemoryId, Netlist, Node, NodeId, RegisterId};
 
 use crate::logic::{Circuit, Witness};
 
@@ -34,6 +34,11 @@ pub struct Frame {
     pub held: Vec<(RegisterId, Option<f64>)>,
     /// The memory the conditions read, with the values the frame needs.
     pub memory: Vec<(MemoryId, f64)>,
+    /// CONTRACT-2 §6: each table the conditions read, with the rows the
+    /// frame gives it (field values as the circuit reads them: numbers,
+    /// enumerated values' indices, texts' codes). Its slots' inputs are
+    /// not in `inputs`.
+    pub tables: Vec<(u32, Vec<Vec<f64>>)>,
     /// How many frames were evaluated to find it.
     pub frames: usize,
 }
@@ -45,6 +50,9 @@ pub struct Tried {
     /// Whether the conditions compute with numbers (free atoms), rather than
     /// only floating-point breakpoints disagreeing.
     pub arithmetic: bool,
+    /// Whether the conditions read tables, whose slots the search writes as
+    /// rows (a frame the model's slots do not always make).
+    pub tables: bool,
 }
 
 /// How many frames a confirmation over `netlist` may evaluate, with
@@ -197,6 +205,18 @@ pub fn no_condition_holds(
         cut,
         ..EvalOptions::default()
     };
+    // The tables whose slots the conditions read.
+    let mut slot_input = vec![false; netlist.inputs.len()];
+    let mut tables = Vec::new();
+    for (t, table) in netlist.tables.tables.iter().enumerate() {
+        for &i in table.present.iter().chain(&table.values) {
+            slot_input[i as usize] = true;
+        }
+        if all.iter().any(|&i| slot_input[i as usize]) && !tables.contains(&(t as u32)) {
+            tables.push(t as u32);
+        }
+    }
+    let mut rows_frame = frame.clone();
     let mut evaluator = Evaluator::new(netlist, options);
     let mut state = base.clone();
     let mut time = 0.0;
@@ -254,10 +274,19 @@ pub fn no_condition_holds(
         for &r in &held {
             state.set_register(r, 1.0, time - ages[r as usize]);
         }
+        // The solver fills a table's slots in any order and its fields with
+        // any number; the frame evaluated is the one a user could send.
+        let probe: &[f64] = if tables.is_empty() {
+            &frame
+        } else {
+            rows_frame.copy_from_slice(&frame);
+            as_rows(netlist, &tables, cut, &mut rows_frame);
+            &rows_frame
+        };
         // A step writes its tick's state: each evaluation starts from a copy.
         let mut confirms = |state: &State| {
             let mut scratch = state.clone();
-            evaluator.step(&frame, time, &mut scratch);
+            evaluator.step(probe, time, &mut scratch);
             required.iter().all(|&c| evaluator.value(c) != 0.0)
                 && conditions.iter().all(|&c| evaluator.value(c) == 0.0)
         };
@@ -278,8 +307,9 @@ pub fn no_condition_holds(
             }
             let inputs = all
                 .iter()
+                .filter(|&&i| !slot_input[i as usize])
                 .map(|&i| {
-                    let v = frame[i as usize];
+                    let v = probe[i as usize];
                     let w = match witness.iter().find(|(j, _)| *j == i) {
                         Some((_, Witness::Truth(_))) if !values.contains(&i) => {
                             Witness::Truth(v >= cut)
@@ -301,6 +331,10 @@ pub fn no_condition_holds(
                     .chain(&numbers)
                     .map(|&m| (m, state.memory()[m as usize]))
                     .collect(),
+                tables: tables
+                    .iter()
+                    .map(|&t| (t, rows_of(netlist, t, probe)))
+                    .collect(),
                 frames: tried,
             });
         }
@@ -311,7 +345,64 @@ pub fn no_condition_holds(
     Err(Tried {
         frames: tried,
         arithmetic,
+        tables: !tables.is_empty(),
     })
+}
+
+/// Makes the slots of each of `tables` in `frame` a table a frame could
+/// give (CONTRACT-2 §6): the present slots' rows moved, in slot order, to
+/// the first slots and the rest left empty, each enumerated field an index
+/// of one of its values and each text's code a whole number. The circuit
+/// reads a condition's truth as a maximum over the slots, which moving the
+/// rows leaves as it is; the binding may change, which is why the frame is
+/// evaluated after this, not before.
+fn as_rows(netlist: &Netlist, tables: &[u32], cut: f64, frame: &mut [f64]) {
+    for &t in tables {
+        let table = &netlist.tables.tables[t as usize];
+        let width = table.fields.len();
+        let mut rows = 0;
+        for slot in 0..table.present.len() {
+            if frame[table.present[slot] as usize] < cut {
+                continue;
+            }
+            for (f, field) in table.fields.iter().enumerate() {
+                let v = frame[table.values[slot * width + f] as usize];
+                frame[table.values[rows * width + f] as usize] = match &field.kind {
+                    FieldKind::Number => v,
+                    FieldKind::Enum(values) => whole(v).min((values.len() - 1) as f64),
+                    FieldKind::Name => whole(v),
+                };
+            }
+            rows += 1;
+        }
+        for slot in 0..table.present.len() {
+            frame[table.present[slot] as usize] = if slot < rows { 1.0 } else { 0.0 };
+            if slot >= rows {
+                for f in 0..width {
+                    frame[table.values[slot * width + f] as usize] = 0.0;
+                }
+            }
+        }
+    }
+}
+
+/// The nearest whole number at least 0 (0 for NaN).
+fn whole(v: f64) -> f64 {
+    if v.is_nan() { 0.0 } else { v.round().max(0.0) }
+}
+
+/// Table `t`'s rows in a frame [`as_rows`] made: its leading present slots.
+fn rows_of(netlist: &Netlist, t: u32, frame: &[f64]) -> Vec<Vec<f64>> {
+    let table = &netlist.tables.tables[t as usize];
+    let width = table.fields.len();
+    (0..table.present.len())
+        .take_while(|&slot| frame[table.present[slot] as usize] == 1.0)
+        .map(|slot| {
+            (0..width)
+                .map(|f| frame[table.values[slot * width + f] as usize])
+                .collect()
+        })
+        .collect()
 }
 
 /// A searched variable.
@@ -393,7 +484,8 @@ fn cone(netlist: &Netlist, roots: &[NodeId]) -> Vec<bool> {
     // Operands come before their gate: one backward pass.
     for i in (0..netlist.nodes.len()).rev() {
         if needed[i] {
-            for op in netlist.nodes[i].operands() {
+            // `reads`, not `operands`: a row chain reads its conditions.
+            for op in netlist.reads(&netlist.nodes[i]) {
                 needed[op as usize] = true;
             }
         }

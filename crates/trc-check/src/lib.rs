@@ -206,11 +206,6 @@ pub fn analyse_within(netlist: &Netlist, cut: f64, budget: Budget) -> Vec<Diagno
                     };
                     search_left = search_left.saturating_sub(spent * netlist.nodes.len());
                     out.push(match found {
-                        // A frame with table rows is not printed yet: the
-                        // solver's slots are the circuit's, not rows.
-                        Ok(_) if netlist.has_tables() => {
-                            undecided_completeness(netlist, index, Undecided::Tables)
-                        }
                         Ok(frame) => incomplete(netlist, index, &frame),
                         Err(tried) => {
                             undecided_completeness(netlist, index, Undecided::Unconfirmed(tried))
@@ -294,9 +289,6 @@ enum Undecided {
     /// The solver found a frame that evaluating the circuit does not
     /// confirm, nor any frame the search tried.
     Unconfirmed(confirm::Tried),
-    /// The solver found a frame of a program with tables (CONTRACT-2 §6),
-    /// which is not written as rows yet.
-    Tables,
 }
 
 /// The sequence may not be complete, and no counterexample can be given.
@@ -309,7 +301,7 @@ fn undecided_completeness(netlist: &Netlist, index: usize, why: Undecided) -> Di
         inst.seq,
         match why {
             Undecided::Budget(_) => "the solver's budget ran out".to_string(),
-            Undecided::Unconfirmed(t) if t.arithmetic => format!(
+            Undecided::Unconfirmed(t) if t.arithmetic || t.tables => format!(
                 "the solver found a case no rule covers, but none of the {} frame{} tried \
                  confirms it",
                 t.frames,
@@ -317,15 +309,17 @@ fn undecided_completeness(netlist: &Netlist, index: usize, why: Undecided) -> Di
             ),
             Undecided::Unconfirmed(_) =>
                 "the frame the solver found is not confirmed by evaluating the circuit".to_string(),
-            Undecided::Tables => "the solver found a case no rule covers, but it involves \
-                                  table rows, which `trc check` does not print yet"
-                .to_string(),
         }
     ))
     .with_primary(span_of(last), "undecided")
     .with_secondary(span_of(first), "the sequence's rules start here");
     d = match why {
         Undecided::Budget(b) => d.with_note(budget_words(b)),
+        Undecided::Unconfirmed(t) if t.tables => d.with_note(
+            "a table's slots are inputs of the circuit to the solver, which may fill them out \
+             of order and with values a field cannot hold; a counterexample is printed only \
+             when the circuit confirms it on the frame with the slots written as rows",
+        ),
         Undecided::Unconfirmed(t) if t.arithmetic => d.with_note(
             "the analysis treats each comparison or membership function of computed numbers \
              as a free truth value (so that `never` stays a proof), and the case it found may \
@@ -335,11 +329,6 @@ fn undecided_completeness(netlist: &Netlist, index: usize, why: Undecided) -> Di
         Undecided::Unconfirmed(_) => d.with_note(
             "the analysis computes interval bounds in floating point, which can differ from \
              the evaluator for breakpoints near the largest numbers",
-        ),
-        Undecided::Tables => d.with_note(
-            "a table's slots are inputs of the circuit to the solver, which may fill them out \
-             of order and with values a field cannot hold; a counterexample is printed only \
-             as a frame a user could send, and rows are not written yet",
         ),
     };
     d = d.with_help("end the sequence with a default rule such as `true -> ...;`");
@@ -368,6 +357,44 @@ fn instance_note(netlist: &Netlist, index: usize) -> Option<String> {
 
 fn span_of(block: &trc_ir::EisaBlock) -> Span {
     block.span.0..block.span.1
+}
+
+/// A table's rows as a frame gives them (CONTRACT-2 §6): `see = [["a",
+/// 0.5]]`, enumerated values by name and texts quoted. A text the program
+/// never names is written as one it does not (`"other1"`, …): the circuit
+/// only compares texts for equality, so any distinct texts do.
+fn table_rows(netlist: &Netlist, t: u32, rows: &[Vec<f64>]) -> String {
+    let table = &netlist.tables.tables[t as usize];
+    let names = &netlist.tables.names;
+    let text = |code: f64| -> String {
+        let code = code as usize;
+        match names.get(code) {
+            Some(name) => name.clone(),
+            None => {
+                let mut made = format!("other{}", code - names.len() + 1);
+                while names.contains(&made) {
+                    made.push('_');
+                }
+                made
+            }
+        }
+    };
+    let rows: Vec<String> = rows
+        .iter()
+        .map(|row| {
+            let cells: Vec<String> = row
+                .iter()
+                .zip(&table.fields)
+                .map(|(&v, field)| match &field.kind {
+                    trc_ir::FieldKind::Number => format!("{v}"),
+                    trc_ir::FieldKind::Enum(values) => format!("{:?}", values[v as usize]),
+                    trc_ir::FieldKind::Name => format!("{:?}", text(v)),
+                })
+                .collect();
+            format!("[{}]", cells.join(", "))
+        })
+        .collect();
+    format!("{} = [{}]", table.name, rows.join(", "))
 }
 
 fn incomplete(netlist: &Netlist, index: usize, confirmed: &confirm::Frame) -> Diagnostic {
@@ -401,6 +428,9 @@ fn incomplete(netlist: &Netlist, index: usize, confirmed: &confirm::Frame) -> Di
             }
         })
         .collect();
+    for (t, rows) in &confirmed.tables {
+        frame.push(table_rows(netlist, *t, rows));
+    }
     for &(m, v) in &confirmed.memory {
         let memory = &netlist.memory[m as usize];
         frame.push(match memory.kind {
