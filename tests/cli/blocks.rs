@@ -7,12 +7,13 @@
 //! it sends the program its `on`, `holding`, `goal` and `placed` tables and
 //! applies the one action the program's channels name: `pickup(B)` (a clear
 //! block, the hand empty), `stack(B)` (the held block onto a clear block),
-//! `put_down` (the held block onto the table). An illegal action, or more
-//! than one action on a tick, fails the test: the program must never try
-//! one. An episode ends on the first tick the program's first rule (its goal)
-//! is chosen, which must be exactly when the world shows the goal tower, and
-//! within 4n actions (each block is lifted at most twice, out of the way and
-//! into the tower).
+//! `put_down` (the held block onto the table). An illegal action, more than
+//! one action on a tick, or `stuck` (the program's "this is no blocks
+//! world") fails the test: the program must never try one. An episode ends
+//! on the first tick the program's first rule (its goal) is chosen, which
+//! must be exactly when the world shows the goal tower, and within 4n
+//! actions (each block is lifted at most twice, out of the way and into the
+//! tower).
 //!
 //! The program keeps no state (no persistence, memory, timed steps or
 //! discrete actions), so one `trc eval` process drives all of a batch's
@@ -177,6 +178,9 @@ fn action(commands: &Value, n: u32) -> Result<Option<Act>, String> {
     };
     let mut acts = Vec::new();
     let (pickup, stack, put_down) = (value("pickup")?, value("stack")?, value("put_down")?);
+    if value("stuck")? != 0.0 {
+        return Err("stuck: the program takes the frame for no blocks world's".into());
+    }
     if pickup != 0.0 {
         acts.push(Act::Pickup(block(pickup, n)?));
     }
@@ -321,7 +325,8 @@ fn the_tower_builder_builds_every_tower_of_5_and_of_8_blocks() {
             // The figures docs/language.md gives.
             let documented = if n == 5 { (1111, 16) } else { (2162, 26) };
             assert_eq!((total, most), documented, "{mode}, {n} blocks");
-            // Every rule leads somewhere: the starts need each of them.
+            // Every rule but the last (`stuck`, which `action` refuses)
+            // leads somewhere: the starts need each of them.
             for r in 1..=5 {
                 let rule = format!("build_tower.{r}");
                 assert!(
@@ -384,11 +389,33 @@ fn the_blocks_world_applies_legal_actions_only() {
                "placed": [[3], [1], [2]]})
     );
     assert_eq!(
-        action(&json!({"pickup": 2.0, "stack": 0.0, "put_down": 0.0}), 3),
+        action(
+            &json!({"pickup": 2.0, "stack": 0.0, "put_down": 0.0, "stuck": 0.0}),
+            3
+        ),
         Ok(Some(Act::Pickup(2)))
     );
-    assert!(action(&json!({"pickup": 2.0, "stack": 1.0, "put_down": 0.0}), 3).is_err());
-    assert!(action(&json!({"pickup": 0.5, "stack": 0.0, "put_down": 0.0}), 3).is_err());
+    assert!(
+        action(
+            &json!({"pickup": 2.0, "stack": 1.0, "put_down": 0.0, "stuck": 0.0}),
+            3
+        )
+        .is_err()
+    );
+    assert!(
+        action(
+            &json!({"pickup": 0.5, "stack": 0.0, "put_down": 0.0, "stuck": 0.0}),
+            3
+        )
+        .is_err()
+    );
+    assert!(
+        action(
+            &json!({"pickup": 0.0, "stack": 0.0, "put_down": 0.0, "stuck": 1.0}),
+            3
+        )
+        .is_err()
+    );
 }
 
 /// docs/language.md shows the program as it is shipped (without its
