@@ -935,3 +935,194 @@ proptest! {
         }
     }
 }
+
+// CONTRACT-2 §6: numeric and `name` variables as run-time arguments of a
+// sub-sequence: one instance, its parameters reading the caller's bound
+// values.
+
+/// `fetch` passes the bound id and distance on; `approach` reads them in a
+/// comparison, an equality with a literal name, a table atom and an
+/// action's value.
+const FETCH: &str = "\
+table bar(id: name, dist) max 3;
+action move(speed: -1..1);
+
+seq approach(who, d) {
+    d < 0.3 & who == spare -> grab;
+    d < 0.3                -> move(min(d * 2, 1));
+    bar(who, _) & f        -> move(d / 4), look;
+    true                   -> stop;
+}
+
+main seq fetch {
+    bar(I, D) & D < 2 & g -> approach(I, D);
+    true                  -> wait;
+}
+";
+
+#[test]
+fn numeric_and_name_run_time_arguments_are_the_callers_bound_values() {
+    let net = compile(FETCH);
+    // One instance, whose arguments are the caller's variables.
+    assert_eq!(net.instances.len(), 2);
+    assert_eq!(
+        net.instances[1].args,
+        vec![
+            trc_ir::ArgValue::Name("I".into()),
+            trc_ir::ArgValue::Name("D".into())
+        ]
+    );
+    let got = eval(
+        &net,
+        crisp(),
+        &[
+            // The first row with D < 2 is bound: `spare`, near: grab.
+            r#"{"bar":[["x",3],["spare",0.2]],"f":1,"g":1}"#,
+            // Another near row: move at twice its distance.
+            r#"{"bar":[["y",0.25],["spare",0.2]],"f":1,"g":1}"#,
+            // Farther: a quarter of its distance, and `look`.
+            r#"{"bar":[["z",1.5]],"f":1,"g":1}"#,
+            // The same row, `f` false: the fallback of the instance.
+            r#"{"bar":[["z",1.5]],"f":0,"g":1}"#,
+            // A text seen before keeps its code: `spare` again, far.
+            r#"{"bar":[["spare",1]],"f":1,"g":1}"#,
+            // No row fits: the instance is not enabled.
+            r#"{"bar":[["spare",2]],"f":1,"g":1}"#,
+        ],
+    );
+    let want = vec![
+        (
+            pairs(&[("fetch.1", 1.0), ("fetch.1/approach.1", 1.0)]),
+            pairs(&[("grab", 1.0)]),
+        ),
+        (
+            pairs(&[("fetch.1", 1.0), ("fetch.1/approach.2", 1.0)]),
+            pairs(&[("move", 0.5)]),
+        ),
+        (
+            pairs(&[("fetch.1", 1.0), ("fetch.1/approach.3", 1.0)]),
+            pairs(&[("move", 0.375), ("look", 1.0)]),
+        ),
+        (
+            pairs(&[("fetch.1", 1.0), ("fetch.1/approach.4", 1.0)]),
+            pairs(&[("stop", 1.0)]),
+        ),
+        (
+            pairs(&[("fetch.1", 1.0), ("fetch.1/approach.3", 1.0)]),
+            pairs(&[("move", 0.25), ("look", 1.0)]),
+        ),
+        (pairs(&[("fetch.2", 1.0)]), pairs(&[("wait", 1.0)])),
+    ];
+    assert_eq!(got, want);
+}
+
+#[test]
+fn a_run_time_argument_reads_the_held_binding_under_persistence() {
+    // The caller holds its binding with `or_while`: while it is held, the
+    // callee reads the held distance, not the fresh row's.
+    let text = "\
+table bar(id: name, dist) max 2;
+action move(speed: -1..1);
+
+seq approach(d) {
+    true -> move(d);
+}
+
+main seq fetch {
+    bar(_, D) & D < 1 or_while hold -> approach(D);
+    true                           -> wait;
+}
+";
+    let net = compile(text);
+    let got: Vec<_> = eval(
+        &net,
+        crisp(),
+        &[
+            r#"{"bar":[["a",0.5]],"hold":0}"#,
+            // The row is gone, the hold holds: the held 0.5.
+            r#"{"bar":[],"hold":1}"#,
+            // A fresh row, the hold still holding: still the held 0.5.
+            r#"{"bar":[["b",0.25]],"hold":1}"#,
+            // Released: the fresh row's value.
+            r#"{"bar":[["b",0.25]],"hold":0}"#,
+        ],
+    )
+    .into_iter()
+    .map(|(_, commands)| commands)
+    .collect();
+    assert_eq!(
+        got,
+        vec![
+            pairs(&[("move", 0.5)]),
+            pairs(&[("move", 0.5)]),
+            pairs(&[("move", 0.5)]),
+            pairs(&[("move", 0.25)]),
+        ]
+    );
+}
+
+/// `FETCH` by hand for one binding: `approach(I, D)` replaced by a call
+/// with literals, so that its parameters are constants, and `who == spare`
+/// (a name parameter compares only when bound at run time) by its truth.
+fn fetch_with_literals(who: &str, d: f64) -> String {
+    FETCH
+        .replace(
+            "-> approach(I, D);",
+            &format!(
+                "-> approach({who}, {});",
+                serde_json::to_string(&d).unwrap()
+            ),
+        )
+        .replace(
+            "who == spare",
+            if who == "spare" { "true" } else { "false" },
+        )
+}
+
+fn fetch_rows() -> impl Strategy<Value = Vec<(usize, f64)>> {
+    let dist = prop_oneof![Just(0.0), Just(0.3), Just(2.0), 0.0..3.0f64];
+    prop::collection::vec((0..3usize, dist), 0..=3)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// On every frame, the program with run-time arguments gives the same
+    /// commands as the program whose call passes, as literals, the values
+    /// the caller binds on that frame (its first row with D < 2).
+    #[test]
+    fn run_time_arguments_give_the_commands_of_the_call_with_literals(
+        rows in fetch_rows(),
+        f in prop_oneof![Just(0.0), Just(1.0), 0.0..1.0f64],
+        g in prop_oneof![Just(0.0), Just(1.0), 0.0..1.0f64],
+        mode in 0..4usize,
+    ) {
+        const IDS: [&str; 3] = ["spare", "x", "y"];
+        let options = match mode {
+            0 => crisp(),
+            1 => fuzzy(TNorm::Min),
+            2 => fuzzy(TNorm::Product),
+            _ => fuzzy(TNorm::Lukasiewicz),
+        };
+        let rows_json: Vec<String> = rows
+            .iter()
+            .map(|(i, d)| format!("[\"{}\",{}]", IDS[*i], serde_json::to_string(d).unwrap()))
+            .collect();
+        let frame = format!(
+            "{{\"bar\":[{}],\"f\":{},\"g\":{}}}",
+            rows_json.join(","),
+            serde_json::to_string(&f).unwrap(),
+            serde_json::to_string(&g).unwrap()
+        );
+        // The caller's binding; with none, any literals (the instance is
+        // not enabled).
+        let (who, d) = rows
+            .iter()
+            .find(|(_, d)| *d < 2.0)
+            .map_or(("x", 0.0), |(i, d)| (IDS[*i], *d));
+        let run_time = eval(&compile(FETCH), options, &[&frame]);
+        let literal = eval(&compile(&fetch_with_literals(who, d)), options, &[&frame]);
+        prop_assert_eq!(&run_time[0].1, &literal[0].1, "{}", frame);
+        prop_assert_eq!(&run_time[0].0, &literal[0].0, "{}", frame);
+    }
+}

@@ -749,7 +749,9 @@ impl Node {
 #[serde(deny_unknown_fields)]
 pub struct Instance {
     pub seq: String,
-    /// The arguments bound to the sequence's parameters.
+    /// The arguments bound to the sequence's parameters: for a numeric or
+    /// `name` run-time argument (CONTRACT-2 §6), the caller's variable's
+    /// name, whose value the instance's gates read through its selector.
     pub args: Vec<ArgValue>,
     /// The block whose activation enables this instance; `None` for the entry.
     pub caller: Option<BlockId>,

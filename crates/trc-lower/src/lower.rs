@@ -39,13 +39,18 @@ pub const MAX_DEPTH: usize = 1_000;
 
 /// A sequence called by a rule: its arguments, the call, and the gate that
 /// enables it besides the rule's activation (run-time arguments).
-type SeqCall<'a> = (&'a SeqDef, Vec<Bound>, &'a Action, Option<NodeId>);
+type SeqCall<'a> = (&'a SeqDef, tables::SeqArgs<'a>, &'a Action);
 
 /// A value bound to a parameter, with the argument that bound it.
 #[derive(Debug, Clone)]
 struct Bound {
     value: ArgValue,
     span: Span,
+    /// A run-time argument (CONTRACT-2 §6): a numeric or `name` variable of
+    /// the caller, whose value the instance reads from [`Env::vars`] under
+    /// the parameter's name; `value` is then the variable's name (what the
+    /// netlist's [`Instance::args`] record).
+    runtime: bool,
 }
 
 #[derive(Debug, Clone, Default)]
@@ -54,8 +59,9 @@ struct Env<'a> {
     values: Vec<Bound>,
     /// Where this instance or predicate call came from, for error notes.
     context: Option<Context<'a>>,
-    /// CONTRACT-2 §6: the rule's variables as this lowering reads them,
-    /// and the slot each binding atom takes in the combination lowered.
+    /// CONTRACT-2 §6: the rule's variables as this lowering reads them
+    /// (first the instance's run-time parameters, under their names), and
+    /// the slot each binding atom takes in the combination lowered.
     vars: Vec<(&'a str, tables::VarValue<'a>)>,
     slots: Vec<(&'a Call, u32)>,
 }
@@ -79,11 +85,23 @@ impl<'a> Env<'a> {
         self.vars.iter().find(|(n, _)| *n == name).map(|(_, v)| v)
     }
 
+    /// A parameter's compile-time value; `None` for a run-time one, which
+    /// reads as a variable ([`Env::var`]).
     fn lookup(&self, name: &str) -> Option<&Bound> {
         self.params
             .iter()
             .position(|p| p.name == name)
             .map(|i| &self.values[i])
+            .filter(|b| !b.runtime)
+    }
+
+    /// The caller's variable a run-time parameter named `name` is bound to.
+    fn runtime_param(&self, name: &str) -> Option<&Bound> {
+        self.params
+            .iter()
+            .position(|p| p.name == name)
+            .map(|i| &self.values[i])
+            .filter(|b| b.runtime)
     }
 }
 
@@ -467,12 +485,17 @@ impl<'a> Builder<'a> {
             Arg::Number(v, span) => Bound {
                 value: ArgValue::Number(*v),
                 span: span.clone(),
+                runtime: false,
             },
             Arg::Name(id) => match env.lookup(&id.name) {
                 Some(b) => b.clone(),
+                None if env.runtime_param(&id.name).is_some() => {
+                    return Err(self.runtime_misuse(id, env));
+                }
                 None => Bound {
                     value: ArgValue::Name(id.name.clone()),
                     span: id.span.clone(),
+                    runtime: false,
                 },
             },
             Arg::Expr(e) => {
@@ -488,6 +511,27 @@ impl<'a> Builder<'a> {
                 ));
             }
         })
+    }
+
+    /// Run-time parameter `id` where a compile-time value is needed (a
+    /// predicate's or percept's argument).
+    fn runtime_misuse(&self, id: &Ident, env: &Env<'_>) -> Box<Diagnostic> {
+        let mut d = Diagnostic::error(format!(
+            "parameter `{}` is bound at run time, but a compile-time value is needed here",
+            id.name
+        ))
+        .with_code("E0147")
+        .with_primary(id.span.clone(), "a run-time value");
+        if let Some(v) = env.var(&id.name) {
+            d = d.with_secondary(v.at.clone(), "bound here");
+        }
+        self.with_context(
+            d.with_help(
+                "predicates and percepts are keyed when the program is compiled; test the \
+                 value in the sequence's rules instead",
+            ),
+            env,
+        )
     }
 
     fn with_context(&self, d: Diagnostic, env: &Env<'_>) -> Box<Diagnostic> {
@@ -670,7 +714,7 @@ impl<'a> Builder<'a> {
             // first call is expanded first.
             let mut frames = Vec::with_capacity(calls.len());
             let mut seen: HashMap<&str, usize> = HashMap::new();
-            for (seq, args, action, when) in calls {
+            for (seq, (args, vars, when), action) in calls {
                 let count = seen.entry(seq.name.name.as_str()).or_insert(0);
                 *count += 1;
                 let segment = if *count == 1 {
@@ -686,7 +730,7 @@ impl<'a> Builder<'a> {
                         caller: block,
                         action,
                     }),
-                    vars: Vec::new(),
+                    vars,
                     slots: Vec::new(),
                 };
                 // A call per value of its enumerated run-time arguments
@@ -836,8 +880,8 @@ impl<'a> Builder<'a> {
                             env,
                         ));
                     }
-                    for (args, when) in self.seq_calls(action, env)? {
-                        calls.push((seq, args, action, when));
+                    for call in self.seq_calls(seq, action, env)? {
+                        calls.push((seq, call, action));
                     }
                     continue;
                 }
@@ -1026,6 +1070,31 @@ impl<'a> Builder<'a> {
     }
 
     fn call(&mut self, call: &'a Call, env: &Env<'a>, depth: usize) -> Res<NodeId> {
+        // A variable, or a run-time parameter, is a value, not a condition.
+        if call.args.is_empty()
+            && env.lookup(&call.name.name).is_none()
+            && let Some(v) = env.var(&call.name.name)
+        {
+            let what = if env.runtime_param(&call.name.name).is_some() {
+                "parameter"
+            } else {
+                "variable"
+            };
+            return Err(self.with_context(
+                Diagnostic::error(format!(
+                    "{what} `{}` holds a run-time value, which is not a condition",
+                    call.name.name
+                ))
+                .with_code("E0144")
+                .with_primary(call.span.clone(), "used as a condition here")
+                .with_secondary(v.at.clone(), "bound here")
+                .with_help(format!(
+                    "compare it: `{} > 0.5`, or `== NAME` for a name",
+                    call.name.name
+                )),
+                env,
+            ));
+        }
         if let Some(table) = self.program.table(&call.name.name)
             && env.lookup(&call.name.name).is_none()
         {

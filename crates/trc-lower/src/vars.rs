@@ -590,7 +590,7 @@ fn comparable(a: &FieldType, b: &FieldType) -> bool {
     )
 }
 
-fn describe(t: &FieldType) -> String {
+pub(crate) fn describe(t: &FieldType) -> String {
     match t {
         FieldType::Number => "a number".into(),
         FieldType::Name => "free text (`name`)".into(),

@@ -40,6 +40,14 @@ pub(super) type RuleCond<'a> = (NodeId, Rc<Env<'a>>, Option<NodeId>);
 /// holds while it takes it.
 pub(super) type Choices = Vec<(String, NodeId)>;
 
+/// A sequence call's bound arguments, its run-time parameters' values by
+/// name, and the gate that enables it besides the calling rule.
+pub(super) type SeqArgs<'a> = (
+    Vec<super::Bound>,
+    Vec<(&'a str, VarValue<'a>)>,
+    Option<NodeId>,
+);
+
 /// The most channels one action call may select among with enumerated
 /// variables (the product of their enumerations' sizes).
 const MAX_SELECTED_CHANNELS: usize = 256;
@@ -339,7 +347,10 @@ impl<'a> Builder<'a> {
             let here = Num::Input(self.field_input(t, slot, f));
             let test = match arg {
                 Arg::Name(id) if id.name == "_" => continue,
-                Arg::Name(id) if is_var_name(&id.name) && env.lookup(&id.name).is_none() => {
+                Arg::Name(id)
+                    if env.lookup(&id.name).is_none()
+                        && (is_var_name(&id.name) || env.runtime_param(&id.name).is_some()) =>
+                {
                     let Some(v) = env.var(&id.name).cloned() else {
                         return Err(self.with_context(
                             Diagnostic::error(format!("variable `{}` is not bound here", id.name))
@@ -352,6 +363,25 @@ impl<'a> Builder<'a> {
                     // Its binding occurrence: no test.
                     if v.at == id.span && env.slots.iter().any(|(c, _)| std::ptr::eq(*c, call)) {
                         continue;
+                    }
+                    // The analysis checked the rule's variables; a run-time
+                    // parameter is checked here.
+                    if std::mem::discriminant(v.ty) != std::mem::discriminant(&field.ty) {
+                        return Err(self.with_context(
+                            Diagnostic::error(format!(
+                                "parameter `{}` holds {}, but field `{}` of `{}` holds {}",
+                                id.name,
+                                vars::describe(v.ty),
+                                field.name.name,
+                                decl.name.name,
+                                vars::describe(&field.ty)
+                            ))
+                            .with_code("E0146")
+                            .with_primary(id.span.clone(), "compared here")
+                            .with_secondary(v.at.clone(), "bound here")
+                            .with_help("pass a value of the field's kind, or write `_`"),
+                            env,
+                        ));
                     }
                     self.equal(here, &field.ty, v.num, v.ty)
                 }
@@ -575,7 +605,12 @@ impl<'a> Builder<'a> {
             FieldType::Number => Ok(None),
             FieldType::Name => Err(self.with_context(
                 Diagnostic::error(format!(
-                    "variable `{}` holds free text, which cannot select a channel",
+                    "{} `{}` holds free text, which cannot select a channel",
+                    if env.runtime_param(&id.name).is_some() {
+                        "parameter"
+                    } else {
+                        "variable"
+                    },
                     id.name
                 ))
                 .with_code("E0144")
@@ -664,14 +699,17 @@ impl<'a> Builder<'a> {
     /// values of its enumerated run-time arguments (CONTRACT-2 §6), each
     /// with the gate that holds while the variables have those values: a
     /// call with another value is another instance, so state does not carry
-    /// over. Numeric and `name` run-time arguments are not supported yet.
+    /// over. A numeric or `name` run-time argument is one instance whose
+    /// parameter reads the caller's value (a selector), returned with the
+    /// parameter's name for the instance's [`Env::vars`].
     pub(super) fn seq_calls(
         &mut self,
+        seq: &'a SeqDef,
         action: &'a Action,
         env: &Env<'a>,
-    ) -> Res<Vec<(Vec<super::Bound>, Option<NodeId>)>> {
-        let mut out: Vec<(Vec<super::Bound>, Option<NodeId>)> = vec![(Vec::new(), None)];
-        for a in &action.args {
+    ) -> Res<Vec<SeqArgs<'a>>> {
+        let mut out: Vec<SeqArgs<'a>> = vec![(Vec::new(), Vec::new(), None)];
+        for (i, a) in action.args.iter().enumerate() {
             let var = match a {
                 Arg::Name(id) if env.lookup(&id.name).is_none() => {
                     env.var(&id.name).cloned().map(|v| (id, v))
@@ -680,33 +718,52 @@ impl<'a> Builder<'a> {
             };
             let Some((id, v)) = var else {
                 let bound = self.subst(a, env)?;
-                for (args, _) in &mut out {
+                for (args, _, _) in &mut out {
                     args.push(bound.clone());
                 }
                 continue;
             };
             let FieldType::Enum(_) = v.ty else {
-                return Err(self.with_context(
-                    Diagnostic::error(format!(
-                        "variable `{}` is passed to sequence `{}`: a run-time argument that \
-                         is {} is not supported yet",
-                        id.name,
-                        action.name.name,
-                        if matches!(v.ty, FieldType::Name) {
-                            "free text"
-                        } else {
-                            "a number"
-                        }
-                    ))
-                    .with_code("E0148")
-                    .with_primary(id.span.clone(), "a run-time value")
-                    .with_secondary(v.at.clone(), "bound here")
-                    .with_help(
-                        "pass an enumerated variable, which selects an instance per value, \
-                         or test the value in this rule",
-                    ),
-                    env,
-                ));
+                if let Some(stateful) = self.state_within(seq) {
+                    return Err(self.with_context(
+                        Diagnostic::error(format!(
+                            "variable `{}` is passed to sequence `{}`, which keeps state: a \
+                             run-time argument that is {} is not supported there yet",
+                            id.name,
+                            action.name.name,
+                            if matches!(v.ty, FieldType::Name) {
+                                "free text"
+                            } else {
+                                "a number"
+                            }
+                        ))
+                        .with_code("E0148")
+                        .with_primary(id.span.clone(), "a run-time value")
+                        .with_secondary(v.at.clone(), "bound here")
+                        .with_secondary(stateful, "keeps state")
+                        .with_note(
+                            "CONTRACT-2 §5: a call whose run-time arguments differ from the \
+                             previous tick's is a new instance, whose state starts afresh; \
+                             trc makes that instance per value only for enumerated variables",
+                        )
+                        .with_help(
+                            "pass an enumerated variable, or keep the state (persistence, \
+                             timed sequences, discrete actions, memory writes) in the calling \
+                             rule",
+                        ),
+                        env,
+                    ));
+                }
+                let name = seq.params[i].name.as_str();
+                for (args, vars, _) in &mut out {
+                    args.push(super::Bound {
+                        value: ArgValue::Name(id.name.clone()),
+                        span: id.span.clone(),
+                        runtime: true,
+                    });
+                    vars.push((name, v.clone()));
+                }
+                continue;
             };
             let Some((choices, _)) = self.enum_choices(a, env)? else {
                 unreachable!("an enumerated variable has choices");
@@ -725,22 +782,48 @@ impl<'a> Builder<'a> {
                 ));
             }
             let mut next = Vec::with_capacity(out.len() * choices.len());
-            for (args, gate) in &out {
+            for (args, vars, gate) in &out {
                 for (name, g) in &choices {
                     let mut args = args.clone();
                     args.push(super::Bound {
                         value: ArgValue::Name(name.clone()),
                         span: id.span.clone(),
+                        runtime: false,
                     });
                     let both = match gate {
                         None => *g,
                         Some(h) => self.mk(Node::And(*h, *g)),
                     };
-                    next.push((args, Some(both)));
+                    next.push((args, vars.clone(), Some(both)));
                 }
             }
             out = next;
         }
         Ok(out)
+    }
+}
+
+impl<'a> Builder<'a> {
+    /// The first rule that keeps state (see [`super::keeps_state`]) in
+    /// `seq` or a sequence it calls, directly or not.
+    fn state_within(&self, seq: &'a SeqDef) -> Option<Span> {
+        let mut seen: Vec<&str> = vec![seq.name.name.as_str()];
+        let mut stack = vec![seq];
+        while let Some(s) = stack.pop() {
+            for rule in &s.rules {
+                if super::keeps_state(self.program, rule) {
+                    return Some(rule.span.clone());
+                }
+                for a in rule.actions.calls() {
+                    if let Some(callee) = self.program.seq(&a.name.name)
+                        && !seen.contains(&callee.name.name.as_str())
+                    {
+                        seen.push(&callee.name.name);
+                        stack.push(callee);
+                    }
+                }
+            }
+        }
+        None
     }
 }

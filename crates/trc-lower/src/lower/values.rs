@@ -380,6 +380,26 @@ impl<'a> Builder<'a> {
         what: impl FnOnce() -> String,
     ) -> Res<f64> {
         let Arg::Expr(e) = a else {
+            if let Arg::Name(id) = a
+                && let Some(v) = env.runtime_param(&id.name).and(env.var(&id.name))
+            {
+                // CONTRACT-2 §6: run-time values are not breakpoints.
+                return Err(self.with_context(
+                    Diagnostic::error(format!(
+                        "{} is parameter `{}`, which is bound at run time",
+                        what(),
+                        id.name
+                    ))
+                    .with_code("E0143")
+                    .with_primary(id.span.clone(), "a run-time value")
+                    .with_secondary(v.at.clone(), "bound here")
+                    .with_help(format!(
+                        "breakpoints are constants; compare the parameter instead, e.g. `x < {}`",
+                        id.name
+                    )),
+                    env,
+                ));
+            }
             return self.number(a, env, what);
         };
         match self.expr(e, Scope::Env(env), depth + 1)? {
