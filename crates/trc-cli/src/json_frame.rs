@@ -4,7 +4,7 @@
 use serde_json::{Map, Value};
 use trc_diagnostics::Diagnostic;
 
-use trc_ir::{Cell, FieldKind, InputKind, NameCodes, Netlist, Table};
+use trc_ir::{InputKind, NameCodes, Netlist, Table};
 
 /// The longest frame line accepted, in bytes, not counting its newline: a
 /// reader holds one line in memory, so without a bound a stream with no
@@ -209,9 +209,9 @@ pub fn read_frame_with(
     Ok(time)
 }
 
-/// Fills a table's slots from its rows (CONTRACT-2 §6): a JSON array of at
-/// most `max` rows, each an array in field order or an object keyed by
-/// field name; slots past the last row hold no row (presence 0, fields 0).
+/// Fills a table's slots from its rows (CONTRACT-2 §6), with the reader
+/// every host shares ([`trc_ir::rows::read_rows`]), its error located at the
+/// table's key (the whole frame when it is missing).
 fn read_table(
     netlist: &Netlist,
     table: &Table,
@@ -220,155 +220,26 @@ fn read_table(
     values: &mut [f64],
     names: &mut NameCodes,
 ) -> Result<(), Box<Diagnostic>> {
-    let at = || find_key(text, &table.name).unwrap_or(0..text.len());
-    let fields: Vec<&str> = table.fields.iter().map(|f| f.name.as_str()).collect();
-    let shape = format!("[{}]", fields.join(", "));
-    let rows = match frame.get(&table.name) {
-        Some(Value::Array(rows)) => rows,
-        None => {
-            return Err(Box::new(
-                Diagnostic::error(format!("table `{}` is missing from this frame", table.name))
-                    .with_code("E0303")
-                    .with_primary(0..text.len(), "in this frame")
-                    .with_help(format!(
-                        "every frame must give every table the program reads, as an array of \
-                         rows {shape}; \"{}\": [] when it has none",
-                        table.name
-                    )),
-            ));
-        }
-        Some(other) => {
-            return Err(Box::new(
-                Diagnostic::error(format!(
-                    "table `{}` must be an array of rows, found {}",
-                    table.name,
-                    short_json(other)
-                ))
-                .with_code("E0309")
-                .with_primary(at(), "this value")
-                .with_help(format!(
-                    "write \"{}\": [{shape}, ...], or rows as objects keyed by field",
-                    table.name
-                )),
-            ));
-        }
-    };
-    if rows.len() > table.max as usize {
-        return Err(Box::new(
-            Diagnostic::error(format!(
-                "table `{}` has {} rows, more than its max of {}",
-                table.name,
-                rows.len(),
-                table.max
-            ))
-            .with_code("E0310")
-            .with_primary(at(), "too many rows")
-            .with_help(format!(
-                "send at most {} row{} (the nearest first, say), or declare a larger `max`",
-                table.max,
-                if table.max == 1 { "" } else { "s" }
-            )),
-        ));
-    }
-    let n = table.fields.len();
-    for slot in 0..table.max as usize {
-        let Some(row) = rows.get(slot) else {
-            table.clear_slot(slot, values);
-            continue;
+    trc_ir::rows::read_rows(
+        table,
+        &netlist.tables,
+        frame.get(&table.name),
+        values,
+        names,
+    )
+    .map_err(|e| {
+        let span = if e.is_missing() {
+            0..text.len()
+        } else {
+            find_key(text, &table.name).unwrap_or(0..text.len())
         };
-        let wrong_shape = |why: String| {
-            Box::new(
-                Diagnostic::error(format!("row {slot} of table `{}` {why}", table.name))
-                    .with_code("E0311")
-                    .with_primary(at(), "in this table")
-                    .with_help(format!(
-                        "a row is {shape} or {{{}}}",
-                        fields
-                            .iter()
-                            .map(|f| format!("\"{f}\": ..."))
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    )),
-            )
-        };
-        let cells: Vec<&Value> = match row {
-            Value::Array(cells) if cells.len() == n => cells.iter().collect(),
-            Value::Array(cells) => {
-                return Err(wrong_shape(format!(
-                    "has {} values, but the table has {n} field{}",
-                    cells.len(),
-                    if n == 1 { "" } else { "s" }
-                )));
-            }
-            Value::Object(map) => {
-                if let Some(extra) = map.keys().find(|k| !fields.contains(&k.as_str())) {
-                    return Err(wrong_shape(format!("has no field `{}`", short(extra))));
-                }
-                let mut cells = Vec::with_capacity(n);
-                for f in &fields {
-                    match map.get(*f) {
-                        Some(v) => cells.push(v),
-                        None => return Err(wrong_shape(format!("lacks field `{f}`"))),
-                    }
-                }
-                cells
-            }
-            other => {
-                return Err(wrong_shape(format!(
-                    "is {}, not an array or an object",
-                    short_json(other)
-                )));
-            }
-        };
-        for (f, (field, cell)) in table.fields.iter().zip(cells).enumerate() {
-            let v = match cell {
-                Value::Number(x) => x.as_f64().map(Cell::Number),
-                Value::String(s) => Some(Cell::Text(s)),
-                _ => None,
-            }
-            .and_then(|c| field.code(c, &netlist.tables, names));
-            let Some(v) = v else {
-                let want = match &field.kind {
-                    FieldKind::Number => "a finite number".to_string(),
-                    FieldKind::Name => "a string".to_string(),
-                    FieldKind::Enum(names) => {
-                        let quoted: Vec<String> =
-                            names.iter().map(|n| format!("\"{n}\"")).collect();
-                        format!("one of {}", quoted.join(", "))
-                    }
-                };
-                return Err(Box::new(
-                    Diagnostic::error(format!(
-                        "field `{}` of row {slot} of table `{}` must be {want}, found {}",
-                        field.name,
-                        table.name,
-                        short_json(cell)
-                    ))
-                    .with_code("E0312")
-                    .with_primary(at(), "in this table")
-                    .with_help(format!("give `{}` {want}", field.name)),
-                ));
-            };
-            values[table.field_input(slot, f)] = v;
-        }
-        values[table.present[slot] as usize] = 1.0;
-    }
-    Ok(())
-}
-
-/// A JSON value as an error shows it, cut to a readable length.
-fn short_json(v: &Value) -> String {
-    short(&v.to_string())
-}
-
-fn short(s: &str) -> String {
-    const MAX: usize = 40;
-    if s.chars().count() <= MAX {
-        s.to_string()
-    } else {
-        let cut: String = s.chars().take(MAX).collect();
-        format!("{cut}…")
-    }
+        Box::new(
+            Diagnostic::error(e.message)
+                .with_code(e.code)
+                .with_primary(span, e.label)
+                .with_help(e.help),
+        )
+    })
 }
 
 /// A percept key as the netlist writes it: no spaces, and numbers in the

@@ -8,5 +8,6 @@
 
 mod ir;
 mod locate;
+pub mod rows;
 
 pub use ir::*;
