@@ -18,10 +18,11 @@ use numpy::{PyArray1, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyException, PyFileNotFoundError, PyOSError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBool, PyDict, PyList, PyMapping, PyString};
+use serde_json::Value;
 use trc_diagnostics::{Diagnostic, offset_of};
 use trc_eval::{Blend, Engine, EvalOptions, Mode, State, TNorm};
-use trc_ir::{InputKind, Netlist};
+use trc_ir::{FieldKind, InputKind, NameCodes, Netlist};
 
 create_exception!(trc, TrcError, PyException, "Base class of trc's errors.");
 create_exception!(
@@ -183,6 +184,10 @@ struct Program {
     options: EvalOptions,
     /// The printed id of each block, in block order (`trc eval`'s `active` keys).
     block_ids: Arc<[String]>,
+    /// Per input, the table whose slot it is (CONTRACT-2 §6), which `step`
+    /// may fill from the table's rows rather than by key; `None` for a
+    /// percept.
+    table_of: Arc<[Option<u32>]>,
 }
 
 impl Program {
@@ -192,20 +197,104 @@ impl Program {
             .iter()
             .map(|b| netlist.block_id(b).to_string())
             .collect();
+        let mut table_of = vec![None; netlist.inputs.len()];
+        for (t, table) in netlist.tables.tables.iter().enumerate() {
+            for &i in table.present.iter().chain(&table.values) {
+                table_of[i as usize] = Some(t as u32);
+            }
+        }
         Program {
             netlist: Arc::new(netlist),
             options,
             block_ids,
+            table_of: table_of.into(),
         }
     }
 }
 
+/// A table's value in a step, as the JSON a `trc eval` frame would give
+/// for it, for the rows reader every host shares
+/// ([`trc_ir::rows::read_rows`]): lists, tuples and other iterables are
+/// arrays, mappings objects, `str` strings, numbers numbers (`bool`s too,
+/// which no field takes). `depth` bounds the nesting read: a table is
+/// rows of cells, so anything deeper is shown, not read.
+fn to_json(value: &Bound<'_, PyAny>, depth: usize) -> PyResult<Value> {
+    if value.is_instance_of::<PyBool>() {
+        return Ok(Value::Bool(value.extract()?));
+    }
+    if let Ok(s) = value.cast::<PyString>() {
+        return Ok(Value::String(s.to_str()?.to_string()));
+    }
+    if let Ok(x) = value.extract::<f64>() {
+        // Not JSON: shown as the text Python prints, which no field takes.
+        return Ok(serde_json::Number::from_f64(x)
+            .map_or_else(|| Value::String(x.to_string()), Value::Number));
+    }
+    if depth >= 2 {
+        return Ok(Value::String(value.repr()?.to_string()));
+    }
+    if let Ok(map) = value.cast::<PyMapping>() {
+        let mut out = serde_json::Map::new();
+        for item in map.items()?.iter() {
+            let (k, v): (Bound<'_, PyAny>, Bound<'_, PyAny>) = item.extract()?;
+            let key = match k.cast::<PyString>() {
+                Ok(s) => s.to_str()?.to_string(),
+                Err(_) => k.str()?.to_string(),
+            };
+            out.insert(key, to_json(&v, depth + 1)?);
+        }
+        return Ok(Value::Object(out));
+    }
+    if let Ok(items) = value.try_iter() {
+        let mut out = Vec::new();
+        for item in items {
+            out.push(to_json(&item?, depth + 1)?);
+        }
+        return Ok(Value::Array(out));
+    }
+    Ok(Value::String(value.repr()?.to_string()))
+}
+
 #[pymethods]
 impl Program {
-    /// The percept keys the program reads, in `step_array`'s order.
+    /// The percept keys the program reads, in `step_array`'s order. A
+    /// table's slots are inputs too: per slot `k`, `NAME[k]` (1 when the
+    /// slot holds a row) and `NAME[k].FIELD` (the field's number: an
+    /// enumerated value's index, a `name` field's code).
     #[getter]
     fn inputs(&self) -> Vec<String> {
         self.netlist.inputs.iter().map(|i| i.key.clone()).collect()
+    }
+
+    /// The tables the program reads (CONTRACT-2 §6), in the order it first
+    /// reads them (that of their slots in `inputs`):
+    /// each `{"name", "max", "fields"}`, a field `{"name", "kind"}` with
+    /// kind `"number"`, `"name"` or `"enum"` (and then its `"values"`).
+    #[getter]
+    fn tables<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let out = PyList::empty(py);
+        for t in &self.netlist.tables.tables {
+            let fields = PyList::empty(py);
+            for f in &t.fields {
+                let field = PyDict::new(py);
+                field.set_item("name", f.name.as_str())?;
+                match &f.kind {
+                    FieldKind::Number => field.set_item("kind", "number")?,
+                    FieldKind::Name => field.set_item("kind", "name")?,
+                    FieldKind::Enum(values) => {
+                        field.set_item("kind", "enum")?;
+                        field.set_item("values", values.clone())?;
+                    }
+                }
+                fields.append(field)?;
+            }
+            let table = PyDict::new(py);
+            table.set_item("name", t.name.as_str())?;
+            table.set_item("max", t.max)?;
+            table.set_item("fields", fields)?;
+            out.append(table)?;
+        }
+        Ok(out)
     }
 
     /// Which inputs are truth values (in [0, 1]) rather than numbers, in
@@ -255,8 +344,10 @@ impl Program {
                 live,
                 inputs,
                 ticks: 0,
+                names: NameCodes::default(),
             }),
             block_ids: Arc::clone(&self.block_ids),
+            table_of: Arc::clone(&self.table_of),
         }
     }
 
@@ -290,6 +381,9 @@ struct Inner {
     inputs: Vec<f64>,
     /// Steps taken, for the default time.
     ticks: u64,
+    /// The codes of the `name` fields' texts seen so far (CONTRACT-2 §6),
+    /// as `trc eval` keeps them for a run.
+    names: NameCodes,
 }
 
 impl Inner {
@@ -326,6 +420,7 @@ impl Inner {
             state,
             inputs,
             ticks,
+            ..
         } = self;
         live.with_dependent_mut(|_, engine| engine.step(inputs, time, state));
         *ticks += 1;
@@ -345,6 +440,7 @@ struct Controller {
     // step holds it for well under a microsecond.
     inner: Mutex<Inner>,
     block_ids: Arc<[String]>,
+    table_of: Arc<[Option<u32>]>,
 }
 
 impl Controller {
@@ -358,7 +454,8 @@ impl Controller {
 #[pymethods]
 impl Controller {
     /// One tick on `percepts` (a mapping from every key in `inputs` to a
-    /// number; truth values in [0, 1] or booleans); returns
+    /// number; truth values in [0, 1] or booleans; a table as its rows
+    /// under its name, or slot by slot under its keys in `inputs`); returns
     /// `{channel: command}`. `time` defaults to 0.1 s per step taken.
     #[pyo3(signature = (percepts, *, time = None))]
     fn step<'py>(
@@ -369,7 +466,46 @@ impl Controller {
     ) -> PyResult<Bound<'py, PyDict>> {
         let mut inner = self.lock()?;
         let netlist = Arc::clone(inner.live.borrow_owner());
-        for (input, slot) in netlist.inputs.iter().zip(inner.inputs.iter_mut()) {
+        // Tables given as rows: their slots are filled here, not by key.
+        let mut by_rows = vec![false; netlist.tables.tables.len()];
+        for (t, table) in netlist.tables.tables.iter().enumerate() {
+            let rows = match percepts.get_item(table.name.as_str()) {
+                Ok(v) => Some(to_json(&v, 0)?),
+                Err(e) if e.is_instance_of::<pyo3::exceptions::PyKeyError>(py) => None,
+                Err(e) => return Err(e),
+            };
+            // Without its rows, a table may be given slot by slot, as
+            // `step_array` reads it; with neither, it is missing.
+            if rows.is_none() {
+                let first = &netlist.inputs[table.present[0] as usize].key;
+                match percepts.get_item(first.as_str()) {
+                    Ok(_) => continue,
+                    Err(e) if e.is_instance_of::<pyo3::exceptions::PyKeyError>(py) => {}
+                    Err(e) => return Err(e),
+                }
+            }
+            let Inner { inputs, names, .. } = &mut *inner;
+            trc_ir::rows::read_rows(table, &netlist.tables, rows.as_ref(), inputs, names).map_err(
+                |e| {
+                    input_error(
+                        Diagnostic::error(e.message)
+                            .with_code(e.code)
+                            .with_help(e.help),
+                    )
+                },
+            )?;
+            by_rows[t] = true;
+        }
+        let filled = |k: usize| self.table_of[k].is_some_and(|t| by_rows[t as usize]);
+        for (k, (input, slot)) in netlist
+            .inputs
+            .iter()
+            .zip(inner.inputs.iter_mut())
+            .enumerate()
+        {
+            if filled(k) {
+                continue;
+            }
             let value = match percepts.get_item(input.key.as_str()) {
                 Ok(v) => v,
                 Err(e) if e.is_instance_of::<pyo3::exceptions::PyKeyError>(py) => {
@@ -533,6 +669,7 @@ impl Controller {
         let mut inner = self.lock()?;
         inner.state = State::new(inner.netlist());
         inner.ticks = 0;
+        inner.names = NameCodes::default();
         Ok(())
     }
 }

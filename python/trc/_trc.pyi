@@ -1,7 +1,7 @@
 """Type stubs of the native module `trc._trc` (re-exported by `trc`)."""
 
 from os import PathLike
-from typing import Literal, Mapping, Sequence, Union
+from typing import Literal, Mapping, Sequence, TypedDict, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -9,6 +9,29 @@ import numpy.typing as npt
 Mode = Literal["crisp", "fuzzy"]
 TNorm = Literal["min", "product", "lukasiewicz"]
 Blend = Literal["sum", "average", "max"]
+
+Cell = Union[float, str]
+"""A table cell: a number, an enumerated value's name, or a `name` field's text."""
+Row = Union[Sequence[Cell], Mapping[str, Cell]]
+"""A table row: its cells in field order, or keyed by field name."""
+Percepts = Mapping[str, Union[float, bool, Sequence[Row]]]
+"""A step's percepts: numbers and truth values by key, each table as its rows."""
+
+class _FieldBase(TypedDict):
+    name: str
+    kind: Literal["number", "name", "enum"]
+
+class Field(_FieldBase, total=False):
+    """A table field; `values` only for an enumerated one (kind "enum")."""
+
+    values: list[str]
+
+class Table(TypedDict):
+    """A table the program reads: its name, its rows' most, its fields in order."""
+
+    name: str
+    max: int
+    fields: list[Field]
 
 class TrcError(Exception):
     """Base class of trc's errors."""
@@ -27,7 +50,14 @@ class Program:
 
     @property
     def inputs(self) -> list[str]:
-        """The percept keys the program reads, in `step_array`'s order."""
+        """The percept keys the program reads, in `step_array`'s order. A
+        table's slots are inputs too: `NAME[k]` (1 when slot k holds a row)
+        and `NAME[k].FIELD` (the field's number: an enumerated value's
+        index, a `name` field's code)."""
+    @property
+    def tables(self) -> list[Table]:
+        """The tables the program reads, in the order of their slots in
+        `inputs`."""
     @property
     def truth_inputs(self) -> list[bool]:
         """Which inputs are truth values in [0, 1], in `inputs` order."""
@@ -45,11 +75,11 @@ class Program:
 class Controller:
     """One running controller: an engine and its state."""
 
-    def step(
-        self, percepts: Mapping[str, Union[float, bool]], *, time: float | None = None
-    ) -> dict[str, float]:
-        """One tick; every key of `Program.inputs` must be given. `time`
-        defaults to 0.1 s per step taken. Returns `{channel: command}`."""
+    def step(self, percepts: Percepts, *, time: float | None = None) -> dict[str, float]:
+        """One tick; every key of `Program.inputs` must be given, a table as
+        its rows under its name (at most its `max`; or slot by slot under
+        its keys). `time` defaults to 0.1 s per step taken. Returns
+        `{channel: command}`."""
     def step_array(
         self,
         row: Union[npt.NDArray[np.float64], npt.NDArray[np.float32], Sequence[float]],
