@@ -1126,3 +1126,61 @@ proptest! {
         prop_assert_eq!(&run_time[0].0, &literal[0].0, "{}", frame);
     }
 }
+
+/// `programs/table_seek.tr` with the actions of its table rules moved into
+/// sub-sequences that take the bound bearing as a run-time argument.
+const TABLE_SEEK_BY_SEQUENCES: &str = "\
+table obstacle(distance, bearing) max 16;
+table bar(id: name, distance, bearing) max 8;
+
+action move(speed: -1..1);
+action rotate(rate: -1..1);
+
+num turn_to(bearing)   = clamp(bearing * 5, -1, 1);
+num speed_for(bearing) = clamp(1 - abs(bearing) * 2, 0, 1);
+
+seq steer(b) {
+    true -> rotate(turn_to(b)), move(speed_for(b));
+}
+
+seq avoid(b) {
+    true -> rotate(-turn_to(b)), move(1);
+}
+
+main seq table_seek {
+    is_grabbing                                     -> nil;
+    at_bar_center & facing_bar                      -> grab;
+    on_bar_midline & bar(a, _, B)                   -> steer(B);
+    obstacle(D, B) & D < 0.8 & B > -1.6 & B < 1.6   -> avoid(B);
+    true                                            -> steer(zone_bearing);
+}
+";
+
+/// Each tick's bot and commands of a `trc run` jsonl trace.
+fn bot_and_commands(trace: &str) -> Vec<(Value, Value)> {
+    trace
+        .lines()
+        .map(|l| serde_json::from_str::<Value>(l).unwrap())
+        .filter(|v| v.get("tick").is_some())
+        .map(|v| (v["bot"].clone(), v["commands"].clone()))
+        .collect()
+}
+
+#[test]
+fn numeric_run_time_arguments_run_like_the_hand_inlined_program() {
+    let dir = temp_dir("tables_seek_by_sequences");
+    let program = dir.join("seek.tr");
+    std::fs::write(&program, TABLE_SEEK_BY_SEQUENCES).unwrap();
+    for mode in ["crisp", "fuzzy"] {
+        let run = |p: &str| {
+            let out = trc(&["run", p, "--mode", mode, "--format", "jsonl"], "");
+            assert_eq!(out.code, 0, "{}", out.stderr);
+            bot_and_commands(&out.stdout)
+        };
+        let inlined = run("programs/table_seek.tr");
+        let by_sequences = run(program.to_str().unwrap());
+        assert!(inlined.len() > 100, "{mode}: {} ticks", inlined.len());
+        assert_eq!(inlined, by_sequences, "{mode}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
