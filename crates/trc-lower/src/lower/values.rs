@@ -172,8 +172,15 @@ impl<'a> Builder<'a> {
                             .with_primary(span.clone(), "used as a number here")
                             .with_secondary(v.at.clone(), "bound here")
                             .with_help(
-                                "compare it with `==`/`!=`, or pass it to an action's \
-                                 enumerated argument",
+                                if matches!(v.ty, FieldType::Name) {
+                                    // Free text selects no channel either (E0144
+                                    // at an enumerated argument): only compared.
+                                    "compare it with `==`/`!=`; to pass a thing on to an \
+                                 action, identify it by a numeric field instead"
+                                } else {
+                                    "compare it with `==`/`!=`, or pass it to an action's \
+                                 enumerated argument"
+                                },
                             ),
                             env,
                         ));
@@ -380,6 +387,26 @@ impl<'a> Builder<'a> {
         what: impl FnOnce() -> String,
     ) -> Res<f64> {
         let Arg::Expr(e) = a else {
+            if let Arg::Name(id) = a
+                && let Some(v) = env.runtime_param(&id.name).and(env.var(&id.name))
+            {
+                // CONTRACT-2 §6: run-time values are not breakpoints.
+                return Err(self.with_context(
+                    Diagnostic::error(format!(
+                        "{} is parameter `{}`, which is bound at run time",
+                        what(),
+                        id.name
+                    ))
+                    .with_code("E0143")
+                    .with_primary(id.span.clone(), "a run-time value")
+                    .with_secondary(v.at.clone(), "bound here")
+                    .with_help(format!(
+                        "breakpoints are constants; compare the parameter instead, e.g. `x < {}`",
+                        id.name
+                    )),
+                    env,
+                ));
+            }
             return self.number(a, env, what);
         };
         match self.expr(e, Scope::Env(env), depth + 1)? {
