@@ -104,6 +104,19 @@ const PROGRAMS: &[(&str, &str)] = &[
          seq sub { t(X) & X > 0 or_while b -> move(X); true -> stop; }
          seq fetch(K) { t(X) & X > 0.5 -> grab(K), move(X); true -> turn; }",
     ),
+    (
+        "numeric and name run-time arguments of a stateless sub-sequence",
+        "table t(x) max 3;
+         table bar(id: name, d) max 2;
+         action move(speed: -1..1);
+         main seq s {
+             t(X) & X > -0.5 -> go(X);
+             bar(N, D) & D > 0 -> approach(N, D);
+             true -> nil;
+         }
+         seq go(V) { V > 0.5 -> move(V); a -> move(-V); true -> stop; }
+         seq approach(M, E) { M == a -> move(E); true -> turn; }",
+    ),
 ];
 
 /// Values that tie often, `−0.0` and `+0.0` among them.
@@ -256,6 +269,7 @@ fn the_programs_cover_chains_selectors_gates_and_held_bindings() {
     assert!(netlist(6).is_stateful());
     assert!(netlist(7).instances.len() > 2);
     assert!(!netlist(7).tables.held.is_empty());
+    assert!(netlist(8).instances.len() == 3);
 }
 
 proptest! {
