@@ -37,7 +37,7 @@
 //!
 //! CONTRACT-2 §6's tables run on both fast engines (`docs/netlist.md`,
 //! "Tables"). A row chain and a selector are gates with lists of operands
-//! ([`reads`]): a `Select` folds its chain's conditions again rather than
+//! (`reads`): a `Select` folds its chain's conditions again rather than
 //! reading a pick the `Chain` left, so neither engine needs state between
 //! two gates, and the set-up passes (closure, depth, cones, sharing) follow
 //! `reads` where they followed `Node::operands`. Held bindings, gated

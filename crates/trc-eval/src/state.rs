@@ -1,7 +1,8 @@
 //! CONTRACT-2 §5's steps 2 to 7 of a tick (`docs/netlist.md`, "State"):
 //! each register's step, which discrete calls fire, the activation each
 //! output acts with, the memory writes, the discrete outputs' previous
-//! values and the registers' update.
+//! values and the registers' update, then the held bindings of CONTRACT-2
+//! §6 (a chosen rule keeps the values it was bound to).
 //!
 //! One piece of code for every engine, generic over how it reads a gate's
 //! value and a block's activation: the reference reads its value buffer,

@@ -50,6 +50,14 @@
 //! is settled as [`settle`](crate::eval::settle) settles it (its range,
 //! declared or not).
 //!
+//! Tables (CONTRACT-2 §6): a row chain and a selector are gates whose
+//! operands are lists ([`super::reads`]), computed where a cone needs them
+//! like any gate. Fuzzy, both are the reference's fold (`c > best`, an
+//! ordered `fcmp`, and integer selects: [`Emit::first_max`]); crisp, the
+//! conditions are bits and the fold a tree of pairs ([`Emit::first_true`]).
+//! A selector folds its chain's conditions itself, so no pick is carried
+//! between gates or functions.
+//!
 //! Exactness: every operation is the reference's IEEE operation on the
 //! same operands in the same order (`a + b − ab` as `(a + b) − (a·b)`, no
 //! fused multiply-add, no reassociation), or a sequence proven to give the
