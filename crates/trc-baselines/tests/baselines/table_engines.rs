@@ -119,6 +119,34 @@ const PROGRAMS: &[(&str, &str)] = &[
     ),
 ];
 
+/// Table rules spread over 300 rules, past the JIT's crisp groups (64
+/// rules) and fuzzy chunks (128 blocks): each function computes its own
+/// chains, and the conditions read a `hypot` of percepts that rules in
+/// later functions only read directly: a gate several functions share, computed once per tick
+/// by the first that needs it, which the sharing finds only by seeing
+/// through the chains to the gates they read. The other rules rarely hold,
+/// so that crisp walks reach the later groups.
+fn deep() -> String {
+    let mut rules = String::new();
+    for i in 0..300 {
+        rules += &if i % 25 == 3 {
+            format!(
+                "    p{} & t(X) & X > hypot(u, v) - {} -> move(X), turn({}), go(abs(X) + 1);\n",
+                i % 2,
+                f64::from(i) / 100.0,
+                i % 7
+            )
+        } else if [135, 270].contains(&i) {
+            format!("    hypot(u, v) > 2.8 & n{i} > 1 -> go({});\n", i % 5)
+        } else {
+            format!("    n{i} > 1.9 -> go({});\n", i % 5)
+        };
+    }
+    format!(
+        "table t(x) max 3;\naction move(speed: -1..1);\nmain seq s {{\n{rules}    true -> stop;\n}}\n"
+    )
+}
+
 /// Values that tie often, `−0.0` and `+0.0` among them.
 const TIES: [f64; 7] = [-0.0, 0.0, 0.25, 0.5, 0.75, 1.0, -0.5];
 
@@ -177,10 +205,14 @@ fn bits(xs: &[f64]) -> Vec<u64> {
     xs.iter().map(|x| x.to_bits()).collect()
 }
 
-/// Program `which` over `ticks` random frames with `options`: each fast
+/// Program `which` (`PROGRAMS.len()` for [`deep`]) over random frames with `options`: each fast
 /// engine, on a state of its own, equal to the reference after every tick.
 fn check(which: usize, seed: u64, options: EvalOptions) -> Result<(), TestCaseError> {
-    let (what, text) = PROGRAMS[which];
+    let deep = deep();
+    let (what, text) = PROGRAMS
+        .get(which)
+        .copied()
+        .unwrap_or(("table rules over many functions", &deep));
     let netlist = trc_lower::compile(text, None)
         .map_err(|d| TestCaseError::fail(format!("{what}: {d:?}")))?;
     prop_assert!(netlist.has_tables());
@@ -277,7 +309,7 @@ proptest! {
 
     #[test]
     fn fast_engines_match_the_reference_on_tables(
-        which in 0..PROGRAMS.len(),
+        which in 0..=PROGRAMS.len(),
         seed in any::<u64>(),
         opts in any::<u64>(),
     ) {
@@ -289,7 +321,7 @@ proptest! {
 /// proptest above draws them at random.
 #[test]
 fn every_program_and_option() {
-    for which in 0..PROGRAMS.len() {
+    for which in 0..=PROGRAMS.len() {
         for mode in [Mode::Crisp, Mode::Fuzzy] {
             for tnorm in [TNorm::Min, TNorm::Product, TNorm::Lukasiewicz] {
                 for blend in [Blend::Sum, Blend::Average, Blend::Max] {
