@@ -65,7 +65,7 @@ mod table;
 mod tape;
 
 use batched::Batched;
-use carry::Carry;
+use carry::{Carry, StateReads};
 use chain::Chain;
 use jit::Jit;
 use shape::Shape;
@@ -464,15 +464,17 @@ impl<'n> JitEngine<'n> {
         let compiled = copy.as_ref().unwrap_or(netlist);
         let shape = Shape::of(compiled)?;
 
+        // The code reads the state leaves in place, not from a copied frame.
+        let reads = carry.as_deref().map_or(StateReads::NONE, Carry::reads);
         let mut actions = Actions::new(compiled, options.blend);
         let table = if options.mode == Mode::Crisp {
-            Table::new(compiled, &options, &mut actions)
+            Table::new(compiled, &options, &mut actions, reads)
         } else {
             None
         };
         let code = match table {
             Some(table) => Compiled::Table(table),
-            None => Compiled::Code(Jit::new(compiled, &shape, &options)?),
+            None => Compiled::Code(Jit::new(compiled, &shape, &options, reads)?),
         };
         Some(JitEngine {
             netlist,
@@ -483,27 +485,33 @@ impl<'n> JitEngine<'n> {
         })
     }
 
+    /// The code on `inputs` at `time`, reading the state's `slots` in
+    /// place (a stateless netlist's are empty, and never read).
     #[inline]
-    fn run(&mut self, inputs: &[f64], time: f64) {
+    fn run(&mut self, inputs: &[f64], time: f64, slots: &[f64]) {
         // Norm and mode are compiled into the code (and into the table).
         match &mut self.code {
-            Compiled::Code(jit) => jit.run(inputs, time, &mut self.actions),
+            Compiled::Code(jit) => jit.run(inputs, time, slots, &mut self.actions),
             Compiled::Table(table) => {
                 assert!(
                     inputs.len() >= self.netlist.inputs.len(),
                     "one value per netlist input"
                 );
-                table.run(inputs, time, &mut self.actions)
+                table.run(inputs, time, slots, &mut self.actions)
             }
         }
     }
 
-    /// A stateful tick: the code on the frame with the state's leaves,
-    /// then steps 2 to 7.
+    /// A stateful tick: the code on the frame, reading the state's leaves
+    /// in place, then steps 2 to 7.
     #[inline(never)]
     fn step_carried(&mut self, inputs: &[f64], time: f64, state: &mut State) {
         let mut carry = self.carry.take().expect("a stateful netlist's carry");
-        self.run(carry.frame(inputs, time, state), time);
+        if carry.needs_frame() {
+            // Steps 2 to 7 compute gates of their own on it.
+            carry.frame(inputs, time, state);
+        }
+        self.run(inputs, time, state.slots());
         carry.finish(self.netlist, &self.options, time, state, |b| {
             self.activation(b)
         });
@@ -531,7 +539,7 @@ impl<'n> Engine<'n> for JitEngine<'n> {
         if self.carry.is_some() {
             self.step_carried(inputs, time, state)
         } else {
-            self.run(inputs, time)
+            self.run(inputs, time, &[])
         }
     }
 

@@ -200,22 +200,8 @@ impl Persist {
         }
         for (r, &(block, timed)) in self.registers.iter().enumerate() {
             let s = &mut slots[REGISTER_SLOTS * r..REGISTER_SLOTS * (r + 1)];
-            let a = act(block);
             let started = if timed { self.started[r] } else { s[P] < 0.5 };
-            if a >= 0.5 {
-                if s[P] < 0.5 {
-                    s[START] = time;
-                }
-                if started {
-                    s[STEP] = self.step[r] as f64;
-                    s[STEP_START] = time;
-                }
-            } else {
-                s[START] = f64::NAN;
-                s[STEP] = 0.0;
-                s[STEP_START] = f64::NAN;
-            }
-            s[P] = a;
+            end_register(s, act(block), started, self.step[r], time);
         }
         // A rule chosen this tick holds the values it was bound to
         // (CONTRACT-2 §5.3 with §6): each held binding's slot takes its
@@ -226,6 +212,54 @@ impl Persist {
             }
         }
     }
+}
+
+impl Persist {
+    /// Whether steps 2 to 7 are the registers' update alone: no timed
+    /// sequence, discrete output, memory write or held binding (`or_while`
+    /// and `min_time` only), so that [`Self::update_plain`] may replace
+    /// [`Self::select`] and [`Self::update`].
+    pub fn is_plain(&self, net: &Netlist) -> bool {
+        self.timed.is_empty()
+            && self.discrete.is_empty()
+            && net.writes.is_empty()
+            && net.tables.held.is_empty()
+    }
+
+    /// [`Self::select`] then [`Self::update`] when [`Self::is_plain`]: the
+    /// first does nothing then (no timed sequence, no discrete output), the
+    /// second only step 7, each register from its block's activation `act`
+    /// (its step 0, its step started with its stretch) — the same
+    /// [`end_register`], without the loops over what is not there.
+    #[inline]
+    pub fn update_plain(&self, time: f64, state: &mut State, act: impl Fn(BlockId) -> f64) {
+        let slots = state.slots_mut();
+        for (s, &(block, _)) in slots.chunks_exact_mut(REGISTER_SLOTS).zip(&self.registers) {
+            let started = s[P] < 0.5;
+            end_register(s, act(block), started, 0, time);
+        }
+    }
+}
+
+/// Step 7 for one register, its slots `s`: with activation `a` ≥ 0.5 the
+/// stretch starts now if `p < 0.5`, and the step `step` with it if it
+/// `started`; otherwise the stretch and step reset. Then `p` = `a`.
+#[inline(always)]
+fn end_register(s: &mut [f64], a: f64, started: bool, step: u32, time: f64) {
+    if a >= 0.5 {
+        if s[P] < 0.5 {
+            s[START] = time;
+        }
+        if started {
+            s[STEP] = step as f64;
+            s[STEP_START] = time;
+        }
+    } else {
+        s[START] = f64::NAN;
+        s[STEP] = 0.0;
+        s[STEP_START] = f64::NAN;
+    }
+    s[P] = a;
 }
 
 /// Each action output's slot for its previous value: discrete ones after

@@ -62,6 +62,10 @@ pub(super) struct Carry {
     values: Vec<f64>,
     computes: bool,
     persist: Persist,
+    /// Whether steps 2 to 7 are the registers' update alone, from the
+    /// code's activations ([`Persist::update_plain`]): `or_while` and
+    /// `min_time` only, no gate to compute, nothing blended here.
+    plain: bool,
     /// The commands and faults, when the outputs are blended here.
     blend: Option<(Blender, Vec<Fault>)>,
     /// When the copy's blocks are not the netlist's (`commit_while`): per
@@ -75,6 +79,39 @@ pub(super) struct Carry {
     /// Per action output, the gate that selects its channel (CONTRACT-2
     /// §6's gated outputs; `NodeId::MAX` for none), empty without any.
     gate_of: Vec<NodeId>,
+}
+
+/// A stateful netlist's state leaves as the code reads them (`carry`): the
+/// copy's inputs from `own` on are not in the frame but read from the
+/// state's slots, whose address is `out`'s last word (`jit`'s `Out::state`) —
+/// input `own + j` is slot `leaves[j].0`, or `now −` it when
+/// `leaves[j].1` (an age), as `state::Leaf::read` reads it. So a stateful
+/// tick hands the code the frame as it is, with no copy.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct StateReads<'a> {
+    pub own: usize,
+    pub leaves: &'a [(u32, bool)],
+}
+
+impl StateReads<'_> {
+    /// None: the code of a stateless netlist.
+    pub const NONE: StateReads<'static> = StateReads {
+        own: usize::MAX,
+        leaves: &[],
+    };
+
+    /// How many slots the code reads; `None` past the code's offsets.
+    pub fn need(self) -> Option<usize> {
+        let need = self.leaves.iter().map(|&(s, _)| s as usize + 1).max();
+        let need = need.unwrap_or(0);
+        (need < (i32::MAX / 8) as usize).then_some(need)
+    }
+
+    /// Input `i`'s slot and whether it is an age, if a state leaf.
+    pub fn of(self, i: u32) -> Option<(u32, bool)> {
+        let j = (i as usize).checked_sub(self.own)?;
+        self.leaves.get(j).copied()
+    }
 }
 
 /// A gate the copy reads as an input: a state leaf, or a held binding
@@ -494,6 +531,7 @@ pub(super) fn split(netlist: &Netlist, options: &EvalOptions) -> Option<Option<(
         tape,
         computes: !roots.is_empty(),
         persist: Persist::new(netlist),
+        plain: false,
         blend: blend_here.then(|| {
             (
                 Blender::new(options.blend, &netlist.channels),
@@ -513,10 +551,31 @@ pub(super) fn split(netlist: &Netlist, options: &EvalOptions) -> Option<Option<(
             g
         },
     };
+    let mut carry = carry;
+    carry.plain = !carry.computes
+        && carry.blend.is_none()
+        && carry.map.is_empty()
+        && carry.gate_of.is_empty()
+        && carry.persist.is_plain(netlist);
     Some(Some((copy, carry)))
 }
 
 impl Carry {
+    /// How the JIT reads the state leaves in place, from the state's slots:
+    /// the copy's inputs from the netlist's own on.
+    pub fn reads(&self) -> StateReads<'_> {
+        StateReads {
+            own: self.inputs,
+            leaves: &self.leaves,
+        }
+    }
+
+    /// Whether [`Self::finish`] reads [`Self::frame`] (its tape has gates to
+    /// compute), so that code reading the state in place must still fill it.
+    pub fn needs_frame(&self) -> bool {
+        self.computes
+    }
+
     /// Step 1's frame: `inputs`, then the state's leaves as the tick reads
     /// them.
     #[inline]
@@ -537,6 +596,24 @@ impl Carry {
     /// gave the copy's blocks' activations `code`.
     #[inline]
     pub fn finish(
+        &mut self,
+        net: &Netlist,
+        options: &EvalOptions,
+        time: f64,
+        state: &mut State,
+        code: impl Fn(BlockId) -> f64,
+    ) {
+        if self.plain {
+            self.persist.update_plain(time, state, code);
+        } else {
+            self.finish_all(net, options, time, state, code);
+        }
+    }
+
+    /// [`Self::finish`] in general: the tape, the rechained activations,
+    /// steps 2 to 7 and the blend.
+    #[inline(never)]
+    fn finish_all(
         &mut self,
         net: &Netlist,
         options: &EvalOptions,

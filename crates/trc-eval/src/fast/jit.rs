@@ -94,6 +94,7 @@ use cranelift_jit::{JITBuilder, JITModule};
 use cranelift_module::{FuncId, Linkage, Module, default_libcall_names};
 use rustc_hash::FxHashMap;
 
+use super::carry::StateReads;
 use super::shape::Shape;
 use super::{Actions, reads};
 use crate::eval::{Blend, EvalOptions, Mode, TNorm};
@@ -152,6 +153,20 @@ pub(super) struct Jit {
     out_at: Out,
     /// The number of the last tick (crisp, for the cache).
     ticks: u64,
+    /// How many slots of the state the code reads (`carry`'s leaves, read
+    /// in place: [`StateReads`]); 0 for code that reads none.
+    need: usize,
+}
+
+/// Writes the address of the state's `slots` where code reading the state
+/// finds it (`out[at.state()]`), after checking there are as many as it
+/// reads.
+#[inline(always)]
+fn hand_state(out: &mut [f64], at: Out, need: usize, slots: &[f64]) {
+    if at.state {
+        assert!(slots.len() >= need, "a state made for this netlist");
+        out[at.state()] = f64::from_bits(slots.as_ptr() as usize as u64);
+    }
 }
 
 /// Where the code writes in `out`: the commands (fuzzy) and the goal,
@@ -166,6 +181,9 @@ struct Out {
     values: usize,
     /// Shared numeric gates.
     shared: usize,
+    /// Whether the code reads CONTRACT-2 §5's state (`carry`): then the
+    /// last word is the address of the state's slots, set each tick.
+    state: bool,
 }
 
 impl Out {
@@ -205,8 +223,14 @@ impl Out {
         self.stamp(slot) + 1
     }
 
-    fn len(self) -> usize {
+    /// The address of the state's slots (a pointer-sized integer), when
+    /// the code reads the state.
+    fn state(self) -> usize {
         self.tick() + 1 + 2 * self.shared
+    }
+
+    fn len(self) -> usize {
+        self.state() + usize::from(self.state)
     }
 }
 
@@ -214,25 +238,33 @@ impl Jit {
     /// Compiles the netlist, or `None` when it is not in the shape the walk
     /// relies on, is too large for the code's offsets, or Cranelift fails
     /// (for instance on a host it does not support).
-    pub fn new(netlist: &Netlist, shape: &Shape, options: &EvalOptions) -> Option<Jit> {
+    pub fn new(
+        netlist: &Netlist,
+        shape: &Shape,
+        options: &EvalOptions,
+        reads: StateReads,
+    ) -> Option<Jit> {
         let crisp = options.mode == Mode::Crisp;
         if netlist.validate().is_err() || !ordered(netlist, shape) || !fits(netlist) {
             return None;
         }
+        let need = reads.need()?;
         let effort = if crisp { Effort::Quick } else { Effort::Full };
         let layout = Layout::new(netlist, shape, crisp)?;
         let out_at = Out {
             channels: netlist.channels.len(),
             values: crate::eval::fault_capacity(netlist),
             shared: layout.sharing.count,
+            state: !reads.leaves.is_empty(),
         };
         let tick = compile(effort, |module| {
-            define(module, netlist, shape, options, &layout, out_at)
+            define(module, netlist, shape, options, &layout, out_at, reads)
         })?;
         let blocks = netlist.blocks.len();
         Some(Jit {
             crisp,
-            inputs: netlist.inputs.len(),
+            need,
+            inputs: netlist.inputs.len().min(reads.own),
             act: vec![0.0; blocks],
             active: vec![0; if crisp { blocks + 1 } else { 0 }],
             state: if crisp {
@@ -248,10 +280,12 @@ impl Jit {
     }
 
     /// One tick at `time`: the code, then (crisp) the blend of the blocks
-    /// it fired or (fuzzy) the faults it recorded, into `actions`.
+    /// it fired or (fuzzy) the faults it recorded, into `actions`. `slots`
+    /// is the state's, which code compiled with [`StateReads`] reads.
     #[inline]
-    pub fn run(&mut self, inputs: &[f64], time: f64, actions: &mut Actions) {
+    pub fn run(&mut self, inputs: &[f64], time: f64, slots: &[f64], actions: &mut Actions) {
         assert!(inputs.len() >= self.inputs, "one value per netlist input");
+        hand_state(&mut self.out, self.out_at, self.need, slots);
         let third = if self.crisp {
             for &b in fired(&self.active) {
                 self.act[b as usize] = 0.0;
@@ -264,8 +298,9 @@ impl Jit {
             self.state.as_mut_ptr().cast()
         };
         // SAFETY: the buffers have the lengths the code was compiled for
-        // (see the module's documentation), and `inputs` at least as many
-        // values as the netlist has inputs.
+        // (see the module's documentation), `inputs` at least as many
+        // values as the netlist has inputs, and the state's slots, whose
+        // address `out` holds when the code reads them, as many as it reads.
         unsafe {
             (self.code.tick)(
                 inputs.as_ptr(),
@@ -640,6 +675,7 @@ fn define(
     options: &EvalOptions,
     layout: &Layout,
     at: Out,
+    reads: StateReads,
 ) -> Option<FuncId> {
     let ptr = module.target_config().pointer_type();
     let frontend = module.target_config();
@@ -705,6 +741,7 @@ fn define(
         emit.at = at;
         emit.shared = &sharing.slot;
         emit.first = &sharing.first;
+        emit.reads = reads;
         emit.func = f as u32;
         let ok = match (group, chunk) {
             (Some(g), _) => emit.crisp_group(shape, g),
@@ -903,6 +940,8 @@ const LIBM_STACK: usize = 16 * 1024;
 pub(super) struct Index {
     code: Arc<Code>,
     inputs: usize,
+    /// The state's slots the code reads ([`StateReads`]).
+    need: usize,
     /// With classes: the commands, then the goal's unused word, then the
     /// faults (their count and each one's output index and value), laid
     /// out as [`Out`] without shared gates.
@@ -925,6 +964,7 @@ impl Index {
         leaves: &[u32],
         options: &EvalOptions,
         classes: Option<&Classes>,
+        reads: StateReads,
     ) -> Option<Index> {
         if options.mode != Mode::Crisp
             || netlist.validate().is_err()
@@ -934,10 +974,12 @@ impl Index {
         {
             return None;
         }
+        let need = reads.need()?;
         let at = Out {
             channels: netlist.channels.len(),
             values: crate::eval::fault_capacity(netlist),
             shared: 0,
+            state: !reads.leaves.is_empty(),
         };
         let code = compile(Effort::Full, |module| {
             let ptr = module.target_config().pointer_type();
@@ -962,6 +1004,7 @@ impl Index {
             );
             emit.libm = libm;
             emit.at = at;
+            emit.reads = reads;
             let mut index = emit.b.ins().iconst(ptr, 0);
             for (j, &leaf) in leaves.iter().enumerate() {
                 let bit = emit.value(leaf)?;
@@ -990,21 +1033,33 @@ impl Index {
         })?;
         Some(Index {
             code: Arc::new(code),
-            inputs: netlist.inputs.len(),
-            out: vec![0.0; if classes.is_some() { at.len() } else { 0 }],
+            inputs: netlist.inputs.len().min(reads.own),
+            need,
+            out: vec![
+                0.0;
+                if classes.is_some() || at.state {
+                    at.len()
+                } else {
+                    0
+                }
+            ],
             at,
         })
     }
 
     #[inline(always)]
-    pub fn run(&mut self, inputs: &[f64], time: f64) -> usize {
+    pub fn run(&mut self, inputs: &[f64], time: f64, slots: &[f64]) -> usize {
         assert!(inputs.len() >= self.inputs, "one value per netlist input");
+        hand_state(&mut self.out, self.at, self.need, slots);
         let null = std::ptr::null_mut();
         // SAFETY: the code reads only `inputs[i]` for the netlist's inputs
         // (checked by `Netlist::validate`), of which `inputs` has at least
-        // as many; with classes it writes `out[j]` for `j < Out::len`, the
-        // length of `self.out` (a fault at most once per computed action
-        // value), and without, nothing (then `out` is empty, never read).
+        // as many, and with [`StateReads`] the state's slots, of which
+        // `slots` has at least as many as it reads, at the address in
+        // `out`'s last word; with classes it writes `out[j]` for `j <
+        // Out::len`, the length of `self.out` (a fault at most once per
+        // computed action value), and without, nothing (then `out` holds
+        // at most the state's address, else is empty and never read).
         unsafe {
             (self.code.tick)(
                 inputs.as_ptr(),
@@ -1367,6 +1422,8 @@ struct Emit<'a, 'f> {
     first: &'a [u32],
     /// This function, in `f` order.
     func: u32,
+    /// The inputs read from the state's slots, not the frame.
+    reads: StateReads<'a>,
 }
 
 impl<'a, 'f> Emit<'a, 'f> {
@@ -1401,10 +1458,12 @@ impl<'a, 'f> Emit<'a, 'f> {
                 channels: netlist.channels.len(),
                 values: 0,
                 shared: 0,
+                state: false,
             },
             shared: &[],
             first: &[],
             func: 0,
+            reads: StateReads::NONE,
         }
     }
 
@@ -1551,10 +1610,27 @@ impl<'a, 'f> Emit<'a, 'f> {
     }
 
     fn input(&mut self, i: u32) -> Value {
+        let flags = MemFlagsData::trusted();
+        if let Some((slot, age)) = self.reads.of(i) {
+            // A state leaf, read in place: the slots' address from `out`,
+            // then the slot (`now −` it for an age, `Leaf::read`'s `fsub`).
+            let out = self.params[3];
+            let slots = self
+                .b
+                .ins()
+                .load(self.ptr, flags, out, (self.at.state() * 8) as i32);
+            let x = self
+                .b
+                .ins()
+                .load(types::F64, flags, slots, (slot * 8) as i32);
+            return if age {
+                self.b.ins().fsub(self.params[4], x)
+            } else {
+                x
+            };
+        }
         let inputs = self.params[0];
-        self.b
-            .ins()
-            .load(types::F64, MemFlagsData::trusted(), inputs, (i * 8) as i32)
+        self.b.ins().load(types::F64, flags, inputs, (i * 8) as i32)
     }
 
     /// One gate, its operands computed.

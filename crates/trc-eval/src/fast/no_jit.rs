@@ -10,6 +10,7 @@
 use std::convert::Infallible;
 
 use super::Actions;
+use super::carry::StateReads;
 use super::shape::Shape;
 use crate::eval::EvalOptions;
 use trc_ir::Netlist;
@@ -23,11 +24,11 @@ pub(super) struct Jit {
 
 impl Jit {
     /// Always `None`: there is no code generator in this build.
-    pub fn new(_: &Netlist, _: &Shape, _: &EvalOptions) -> Option<Jit> {
+    pub fn new(_: &Netlist, _: &Shape, _: &EvalOptions, _: StateReads) -> Option<Jit> {
         None
     }
 
-    pub fn run(&mut self, _: &[f64], _: f64, _: &mut Actions) {
+    pub fn run(&mut self, _: &[f64], _: f64, _: &[f64], _: &mut Actions) {
         match self.never {}
     }
 
@@ -55,11 +56,17 @@ pub(super) struct Index {
 
 impl Index {
     /// Always `None`: the table finds its entry with interpreted compares.
-    pub fn new(_: &Netlist, _: &[u32], _: &EvalOptions, _: Option<&Classes>) -> Option<Index> {
+    pub fn new(
+        _: &Netlist,
+        _: &[u32],
+        _: &EvalOptions,
+        _: Option<&Classes>,
+        _: StateReads,
+    ) -> Option<Index> {
         None
     }
 
-    pub fn run(&mut self, _: &[f64], _: f64) -> usize {
+    pub fn run(&mut self, _: &[f64], _: f64, _: &[f64]) -> usize {
         match self.never {}
     }
 

@@ -27,6 +27,7 @@
 //! bench's program, measured side by side).
 
 use super::Actions;
+use super::carry::StateReads;
 use super::jit::{Classes, Index};
 use super::tape::bool01;
 use crate::eval::{EvalOptions, gate};
@@ -64,7 +65,12 @@ impl Table {
     /// or Cranelift cannot compile its index. `actions` blends each entry's
     /// commands (as the crisp walk blends) when every action value is a
     /// literal.
-    pub fn new(netlist: &Netlist, options: &EvalOptions, actions: &mut Actions) -> Option<Table> {
+    pub fn new(
+        netlist: &Netlist,
+        options: &EvalOptions,
+        actions: &mut Actions,
+        reads: StateReads,
+    ) -> Option<Table> {
         // Row chains and selectors (CONTRACT-2 §6) are not tabulated: a
         // selector's value is a number, not a function of bits, and a rule
         // over a table has a leaf per slot and field, past the table's
@@ -161,7 +167,13 @@ impl Table {
             }
             goal.push(values[netlist.goal as usize] > 0.0);
         }
-        let index = Index::new(netlist, &order, options, computed.then_some(&classes))?;
+        let index = Index::new(
+            netlist,
+            &order,
+            options,
+            computed.then_some(&classes),
+            reads,
+        )?;
         Some(Table {
             channels,
             commands,
@@ -174,12 +186,13 @@ impl Table {
         })
     }
 
-    /// Finds the entry of `inputs` at `time` (and, with computed action
-    /// values, its commands, and its faults into `actions`).
+    /// Finds the entry of `inputs` at `time`, the state's `slots` read in
+    /// place ([`StateReads`]) (and, with computed action values, its
+    /// commands, and its faults into `actions`).
     #[inline(always)]
-    pub fn run(&mut self, inputs: &[f64], time: f64, actions: &mut Actions) {
+    pub fn run(&mut self, inputs: &[f64], time: f64, slots: &[f64], actions: &mut Actions) {
         // At most the leaves' bits: always an entry.
-        self.entry = self.index.run(inputs, time) & (self.goal.len() - 1);
+        self.entry = self.index.run(inputs, time, slots) & (self.goal.len() - 1);
         if self.computed {
             actions.take_faults(self.index.fault_words());
         }
