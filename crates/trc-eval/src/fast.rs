@@ -435,6 +435,10 @@ pub struct JitEngine<'n> {
     /// CONTRACT-2 §5's state, for a stateful netlist (`carry`): the code is
     /// then compiled from its stateless copy.
     carry: Option<Box<Carry>>,
+    /// Whether the code ends the tick's registers itself (`or_while` and
+    /// `min_time` only, on the crisp table or fuzzy code): then a stateful
+    /// tick is the code alone, and the carry is not called.
+    in_code: bool,
 }
 
 /// What the JIT made of a netlist.
@@ -476,19 +480,25 @@ impl<'n> JitEngine<'n> {
             Some(table) => Compiled::Table(table),
             None => Compiled::Code(Jit::new(compiled, &shape, &options, reads)?),
         };
+        let in_code = carry.is_some()
+            && match &code {
+                Compiled::Code(jit) => jit.updates(),
+                Compiled::Table(table) => table.updates(),
+            };
         Some(JitEngine {
             netlist,
             options,
             code,
             actions,
             carry,
+            in_code,
         })
     }
 
     /// The code on `inputs` at `time`, reading the state's `slots` in
     /// place (a stateless netlist's are empty, and never read).
     #[inline]
-    fn run(&mut self, inputs: &[f64], time: f64, slots: &[f64]) {
+    fn run(&mut self, inputs: &[f64], time: f64, slots: &mut [f64]) {
         // Norm and mode are compiled into the code (and into the table).
         match &mut self.code {
             Compiled::Code(jit) => jit.run(inputs, time, slots, &mut self.actions),
@@ -511,7 +521,7 @@ impl<'n> JitEngine<'n> {
             // Steps 2 to 7 compute gates of their own on it.
             carry.frame(inputs, time, state);
         }
-        self.run(inputs, time, state.slots());
+        self.run(inputs, time, state.slots_mut());
         carry.finish(self.netlist, &self.options, time, state, |b| {
             self.activation(b)
         });
@@ -536,10 +546,13 @@ impl<'n> Engine<'n> for JitEngine<'n> {
     fn step(&mut self, inputs: &[f64], time: f64, state: &mut State) {
         debug_assert!(state.fits(self.netlist), "a state made for this netlist");
         // A stateless netlist's tick is the code alone, after one test.
-        if self.carry.is_some() {
+        if self.in_code {
+            // The code reads the state and ends the registers itself.
+            self.run(inputs, time, state.slots_mut())
+        } else if self.carry.is_some() {
             self.step_carried(inputs, time, state)
         } else {
-            self.run(inputs, time, &[])
+            self.run(inputs, time, &mut [])
         }
     }
 

@@ -416,3 +416,60 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// Persistence alone (`or_while`, `min_time`): the JIT reads the state
+    /// in place and, on the crisp table and in fuzzy code, ends the
+    /// registers in the generated code (`fast/carry.rs`'s `StateReads`),
+    /// the carry's tight loop otherwise (`Persist::update_plain`). Every
+    /// engine equal to the reference to the bit, its whole state included
+    /// (the stretch and step slots too), from a state set by hand (a `p`
+    /// that is neither 0 nor 1, a stretch begun in the past).
+    #[test]
+    fn plain_registers_are_the_reference(
+        text in persistence_program(),
+        frames in stateful_frames(),
+        options in any_options(),
+        start in prop::collection::vec((prop_oneof![Just(0.0), Just(0.3), Just(0.7), Just(1.0)], prop_oneof![Just(f64::NAN), Just(0.0), Just(-0.2)]), 3),
+    ) {
+        let netlist = trc_lower::compile(&text, None).expect("compiles");
+        let mut engines: Vec<Box<dyn Engine + '_>> = vec![engine(&netlist, options)];
+        engines.push(Box::new(ChainEngine::new(&netlist, options).expect("carries the state")));
+        if let Some(jit) = JitEngine::new(&netlist, options) {
+            engines.push(Box::new(jit));
+        }
+        let mut want_state = State::new(&netlist);
+        for (r, &(p, s)) in start.iter().enumerate().take(netlist.registers.len()) {
+            want_state.set_register(r as u32, p, s);
+        }
+        let mut reference = Evaluator::new(&netlist, options);
+        let mut states: Vec<State> = engines.iter().map(|_| want_state.clone()).collect();
+        for (tick, (inputs, time)) in ticks(&netlist, &frames).into_iter().enumerate() {
+            reference.step(&inputs, time, &mut want_state);
+            for (e, state) in engines.iter_mut().zip(&mut states) {
+                e.step(&inputs, time, state);
+                let ctx = || format!("{} at tick {tick} ({options:?})\n{text}", e.name());
+                for b in 0..netlist.blocks.len() as u32 {
+                    prop_assert_eq!(
+                        e.activation(b).to_bits(),
+                        reference.activation(b).to_bits(),
+                        "block {}: {}", b, ctx()
+                    );
+                }
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                prop_assert_eq!(bits(e.commands()), bits(reference.commands()), "{}", ctx());
+                prop_assert_eq!(e.goal().to_bits(), reference.goal().to_bits(), "{}", ctx());
+                for r in 0..netlist.registers.len() as u32 {
+                    let (p, age) = trc_eval::state::held_and_age(state, r, time);
+                    let (want_p, want_age) = trc_eval::state::held_and_age(&want_state, r, time);
+                    prop_assert_eq!(p.to_bits(), want_p.to_bits(), "register {}: {}", r, ctx());
+                    prop_assert_eq!(age.to_bits(), want_age.to_bits(), "register {}: {}", r, ctx());
+                }
+                // Every slot, the step's too (NaN and −0 printed as such).
+                prop_assert_eq!(format!("{state:?}"), format!("{want_state:?}"), "{}", ctx());
+            }
+        }
+    }
+}

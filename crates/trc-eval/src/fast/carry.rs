@@ -66,6 +66,9 @@ pub(super) struct Carry {
     /// code's activations ([`Persist::update_plain`]): `or_while` and
     /// `min_time` only, no gate to compute, nothing blended here.
     plain: bool,
+    /// Each register's block and first slot, for [`Self::reads`] when
+    /// `plain`.
+    registers: Vec<(BlockId, u32)>,
     /// The commands and faults, when the outputs are blended here.
     blend: Option<(Blender, Vec<Fault>)>,
     /// When the copy's blocks are not the netlist's (`commit_while`): per
@@ -87,10 +90,17 @@ pub(super) struct Carry {
 /// input `own + j` is slot `leaves[j].0`, or `now −` it when
 /// `leaves[j].1` (an age), as `state::Leaf::read` reads it. So a stateful
 /// tick hands the code the frame as it is, with no copy.
+///
+/// `registers`, when steps 2 to 7 are the registers' update alone
+/// ([`Persist::update_plain`]; else empty): each register's block and first
+/// slot, so that code which computes every block's activation (the crisp
+/// table's index, fuzzy code) ends the tick itself, as
+/// `state::end_register` does, and the carry is not called at all.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct StateReads<'a> {
     pub own: usize,
     pub leaves: &'a [(u32, bool)],
+    pub registers: &'a [(BlockId, u32)],
 }
 
 impl StateReads<'_> {
@@ -98,13 +108,24 @@ impl StateReads<'_> {
     pub const NONE: StateReads<'static> = StateReads {
         own: usize::MAX,
         leaves: &[],
+        registers: &[],
     };
 
-    /// How many slots the code reads; `None` past the code's offsets.
+    /// How many slots the code reads (or writes); `None` past the code's
+    /// offsets.
     pub fn need(self) -> Option<usize> {
-        let need = self.leaves.iter().map(|&(s, _)| s as usize + 1).max();
-        let need = need.unwrap_or(0);
+        let leaves = self.leaves.iter().map(|&(s, _)| s as usize + 1);
+        let registers = self
+            .registers
+            .iter()
+            .map(|&(_, s)| s as usize + REGISTER_SLOTS);
+        let need = leaves.chain(registers).max().unwrap_or(0);
         (need < (i32::MAX / 8) as usize).then_some(need)
+    }
+
+    /// Whether the code reads the state at all.
+    pub fn any(self) -> bool {
+        !self.leaves.is_empty() || !self.registers.is_empty()
     }
 
     /// Input `i`'s slot and whether it is an age, if a state leaf.
@@ -532,6 +553,12 @@ pub(super) fn split(netlist: &Netlist, options: &EvalOptions) -> Option<Option<(
         computes: !roots.is_empty(),
         persist: Persist::new(netlist),
         plain: false,
+        registers: netlist
+            .registers
+            .iter()
+            .enumerate()
+            .map(|(r, reg)| (reg.block, (REGISTER_SLOTS * r) as u32))
+            .collect(),
         blend: blend_here.then(|| {
             (
                 Blender::new(options.blend, &netlist.channels),
@@ -567,6 +594,7 @@ impl Carry {
         StateReads {
             own: self.inputs,
             leaves: &self.leaves,
+            registers: if self.plain { &self.registers } else { &[] },
         }
     }
 

@@ -156,16 +156,19 @@ pub(super) struct Jit {
     /// How many slots of the state the code reads (`carry`'s leaves, read
     /// in place: [`StateReads`]); 0 for code that reads none.
     need: usize,
+    /// Whether the code ends the tick's registers itself (fuzzy code with
+    /// [`StateReads::registers`]).
+    updates: bool,
 }
 
 /// Writes the address of the state's `slots` where code reading the state
 /// finds it (`out[at.state()]`), after checking there are as many as it
-/// reads.
+/// reads or writes.
 #[inline(always)]
-fn hand_state(out: &mut [f64], at: Out, need: usize, slots: &[f64]) {
+fn hand_state(out: &mut [f64], at: Out, need: usize, slots: &mut [f64]) {
     if at.state {
         assert!(slots.len() >= need, "a state made for this netlist");
-        out[at.state()] = f64::from_bits(slots.as_ptr() as usize as u64);
+        out[at.state()] = f64::from_bits(slots.as_mut_ptr() as usize as u64);
     }
 }
 
@@ -255,7 +258,7 @@ impl Jit {
             channels: netlist.channels.len(),
             values: crate::eval::fault_capacity(netlist),
             shared: layout.sharing.count,
-            state: !reads.leaves.is_empty(),
+            state: reads.any(),
         };
         let tick = compile(effort, |module| {
             define(module, netlist, shape, options, &layout, out_at, reads)
@@ -264,6 +267,7 @@ impl Jit {
         Some(Jit {
             crisp,
             need,
+            updates: !crisp && !reads.registers.is_empty(),
             inputs: netlist.inputs.len().min(reads.own),
             act: vec![0.0; blocks],
             active: vec![0; if crisp { blocks + 1 } else { 0 }],
@@ -283,7 +287,7 @@ impl Jit {
     /// it fired or (fuzzy) the faults it recorded, into `actions`. `slots`
     /// is the state's, which code compiled with [`StateReads`] reads.
     #[inline]
-    pub fn run(&mut self, inputs: &[f64], time: f64, slots: &[f64], actions: &mut Actions) {
+    pub fn run(&mut self, inputs: &[f64], time: f64, slots: &mut [f64], actions: &mut Actions) {
         assert!(inputs.len() >= self.inputs, "one value per netlist input");
         hand_state(&mut self.out, self.out_at, self.need, slots);
         let third = if self.crisp {
@@ -332,6 +336,12 @@ impl Jit {
 
     pub fn is_crisp(&self) -> bool {
         self.crisp
+    }
+
+    /// Whether the code ends the registers itself: then a tick is the code
+    /// alone ([`StateReads::registers`]).
+    pub fn updates(&self) -> bool {
+        self.updates
     }
 
     /// Crisp: the blocks that fired in the last tick, in block order.
@@ -942,6 +952,8 @@ pub(super) struct Index {
     inputs: usize,
     /// The state's slots the code reads ([`StateReads`]).
     need: usize,
+    /// Whether the code ends the registers itself.
+    updates: bool,
     /// With classes: the commands, then the goal's unused word, then the
     /// faults (their count and each one's output index and value), laid
     /// out as [`Out`] without shared gates.
@@ -979,7 +991,7 @@ impl Index {
             channels: netlist.channels.len(),
             values: crate::eval::fault_capacity(netlist),
             shared: 0,
-            state: !reads.leaves.is_empty(),
+            state: reads.any(),
         };
         let code = compile(Effort::Full, |module| {
             let ptr = module.target_config().pointer_type();
@@ -1012,6 +1024,13 @@ impl Index {
                 let shifted = emit.b.ins().ishl_imm_u(wide, j as i64);
                 index = emit.b.ins().bor(index, shifted);
             }
+            // Every block's activation is a function of the bits: the
+            // registers end the tick here, after every read of the state.
+            for &(blk, base) in reads.registers {
+                let bit = emit.value(netlist.blocks[blk as usize].activate)?;
+                let a = emit.select01(bit);
+                emit.end_register(base, a, bit);
+            }
             match classes {
                 Some(classes) => {
                     if !emit.table_commands(index, classes) {
@@ -1035,6 +1054,7 @@ impl Index {
             code: Arc::new(code),
             inputs: netlist.inputs.len().min(reads.own),
             need,
+            updates: !reads.registers.is_empty(),
             out: vec![
                 0.0;
                 if classes.is_some() || at.state {
@@ -1048,7 +1068,7 @@ impl Index {
     }
 
     #[inline(always)]
-    pub fn run(&mut self, inputs: &[f64], time: f64, slots: &[f64]) -> usize {
+    pub fn run(&mut self, inputs: &[f64], time: f64, slots: &mut [f64]) -> usize {
         assert!(inputs.len() >= self.inputs, "one value per netlist input");
         hand_state(&mut self.out, self.at, self.need, slots);
         let null = std::ptr::null_mut();
@@ -1069,6 +1089,11 @@ impl Index {
                 time,
             )
         }
+    }
+
+    /// Whether the code ends the registers itself.
+    pub fn updates(&self) -> bool {
+        self.updates
     }
 
     /// With classes: the commands of the last [`Self::run`].
@@ -2085,6 +2110,58 @@ impl<'a, 'f> Emit<'a, 'f> {
             .store(MemFlagsData::trusted(), v, p, (index * 8) as i32);
     }
 
+    /// `state::end_register` for the register whose slots start at `base`,
+    /// its block's activation `a` (a float) and whether `a ≥ 0.5`,
+    /// `chosen` (a bit): with `chosen` the stretch (and its step 0) starts
+    /// now if `p < 0.5`, else both are reset (NaN starts, step 0); then `p
+    /// = a`. Branches, not selects: each value stored is then a constant,
+    /// the tick's time or (fuzzy) the activation, so that the next tick's
+    /// reads of the state wait on no chain of this tick's gates but
+    /// through a predicted branch (with selects the register made one
+    /// dependency chain across ticks, and a tick took twice as long).
+    /// Crisp, `a` is 1 when `chosen` and +0 otherwise, stored as literals.
+    fn end_register(&mut self, base: u32, a: Value, chosen: Value) {
+        use crate::eval::{P, START, STEP, STEP_START};
+        let flags = MemFlagsData::trusted();
+        let out = self.params[3];
+        let slots = self
+            .b
+            .ins()
+            .load(self.ptr, flags, out, (self.at.state() * 8) as i32);
+        let at = |k: usize| ((base as usize + k) * 8) as i32;
+        let (on, starts, off, join) = (
+            self.b.create_block(),
+            self.b.create_block(),
+            self.b.create_block(),
+            self.b.create_block(),
+        );
+        let (time, nan, zero) = (self.params[4], self.f64(f64::NAN), self.f64(0.0));
+        let crisp = self.crisp_mode();
+        self.b.ins().brif(chosen, on, &[], off, &[]);
+        // Chosen: a stretch that begins now starts now.
+        self.b.switch_to_block(on);
+        let p = self.b.ins().load(types::F64, flags, slots, at(P));
+        let half = self.f64(0.5);
+        let began = self.b.ins().fcmp(FloatCC::LessThan, p, half);
+        let a_on = if crisp { self.f64(1.0) } else { a };
+        self.b.ins().store(flags, a_on, slots, at(P));
+        self.b.ins().brif(began, starts, &[], join, &[]);
+        self.b.switch_to_block(starts);
+        self.b.ins().store(flags, time, slots, at(START));
+        self.b.ins().store(flags, zero, slots, at(STEP));
+        self.b.ins().store(flags, time, slots, at(STEP_START));
+        self.b.ins().jump(join, &[]);
+        // Not chosen: no stretch.
+        self.b.switch_to_block(off);
+        self.b.ins().store(flags, nan, slots, at(START));
+        self.b.ins().store(flags, zero, slots, at(STEP));
+        self.b.ins().store(flags, nan, slots, at(STEP_START));
+        let a_off = if crisp { zero } else { a };
+        self.b.ins().store(flags, a_off, slots, at(P));
+        self.b.ins().jump(join, &[]);
+        self.b.switch_to_block(join);
+    }
+
     /// Fuzzy, the tick: the goal, then every block (inline, or by calling
     /// `chunks` chunk functions in turn), then the blend's finish.
     fn fuzzy_tick(&mut self, shape: &Shape, chunks: u32) -> bool {
@@ -2116,6 +2193,14 @@ impl<'a, 'f> Emit<'a, 'f> {
                 let f = self.calls[&c];
                 self.b.ins().call(f, &self.params);
             }
+        }
+        // The registers end the tick once every block's activation is in
+        // `act`, after every read of the state.
+        for &(blk, base) in self.reads.registers {
+            let a = self.load_f64(1, blk as usize);
+            let half = self.f64(0.5);
+            let chosen = self.b.ins().fcmp(FloatCC::GreaterThanOrEqual, a, half);
+            self.end_register(base, a, chosen);
         }
         for c in 0..channels as u32 {
             let [cmd, sum_a, _] = match accs.get(&c) {

@@ -190,12 +190,18 @@ impl Table {
     /// place ([`StateReads`]) (and, with computed action values, its
     /// commands, and its faults into `actions`).
     #[inline(always)]
-    pub fn run(&mut self, inputs: &[f64], time: f64, slots: &[f64], actions: &mut Actions) {
+    pub fn run(&mut self, inputs: &[f64], time: f64, slots: &mut [f64], actions: &mut Actions) {
         // At most the leaves' bits: always an entry.
         self.entry = self.index.run(inputs, time, slots) & (self.goal.len() - 1);
         if self.computed {
             actions.take_faults(self.index.fault_words());
         }
+    }
+
+    /// Whether the index's code ends the registers itself
+    /// ([`StateReads::registers`]): then a stateful tick is the index alone.
+    pub fn updates(&self) -> bool {
+        self.index.updates()
     }
 
     pub fn activation(&self, block: u32) -> f64 {
