@@ -495,20 +495,28 @@ impl<'n> JitEngine<'n> {
         })
     }
 
-    /// The code on `inputs` at `time`, reading the state's `slots` in
-    /// place (a stateless netlist's are empty, and never read).
     #[inline]
-    fn run(&mut self, inputs: &[f64], time: f64, slots: &mut [f64]) {
+    fn run(&mut self, inputs: &[f64], time: f64) {
         // Norm and mode are compiled into the code (and into the table).
         match &mut self.code {
-            Compiled::Code(jit) => jit.run(inputs, time, slots, &mut self.actions),
+            Compiled::Code(jit) => jit.run(inputs, time, &mut self.actions),
             Compiled::Table(table) => {
                 assert!(
                     inputs.len() >= self.netlist.inputs.len(),
                     "one value per netlist input"
                 );
-                table.run(inputs, time, slots, &mut self.actions)
+                table.run(inputs, time, &mut self.actions)
             }
+        }
+    }
+
+    /// The state to code that reads it, before every run of such code
+    /// (see `jit`).
+    #[inline]
+    fn hand(&mut self, state: &mut State) {
+        match &mut self.code {
+            Compiled::Code(jit) => jit.hand(state.slots_mut()),
+            Compiled::Table(table) => table.hand(state.slots_mut()),
         }
     }
 
@@ -516,12 +524,13 @@ impl<'n> JitEngine<'n> {
     /// in place, then steps 2 to 7.
     #[inline(never)]
     fn step_carried(&mut self, inputs: &[f64], time: f64, state: &mut State) {
+        self.hand(state);
         let mut carry = self.carry.take().expect("a stateful netlist's carry");
         if carry.needs_frame() {
             // Steps 2 to 7 compute gates of their own on it.
             carry.frame(inputs, time, state);
         }
-        self.run(inputs, time, state.slots_mut());
+        self.run(inputs, time);
         carry.finish(self.netlist, &self.options, time, state, |b| {
             self.activation(b)
         });
@@ -546,13 +555,19 @@ impl<'n> Engine<'n> for JitEngine<'n> {
     fn step(&mut self, inputs: &[f64], time: f64, state: &mut State) {
         debug_assert!(state.fits(self.netlist), "a state made for this netlist");
         // A stateless netlist's tick is the code alone, after one test.
-        if self.in_code {
-            // The code reads the state and ends the registers itself.
-            self.run(inputs, time, state.slots_mut())
-        } else if self.carry.is_some() {
-            self.step_carried(inputs, time, state)
+        if self.carry.is_some() {
+            if self.in_code {
+                // The code reads the state and ends the registers itself.
+                // Inlined here: out of line (or with one `match` on the
+                // code instead of two), the stateless tick above measured
+                // up to 10 % slower (code layout), the stateful one 5 %.
+                self.hand(state);
+                self.run(inputs, time)
+            } else {
+                self.step_carried(inputs, time, state)
+            }
         } else {
-            self.run(inputs, time, &mut [])
+            self.run(inputs, time)
         }
     }
 

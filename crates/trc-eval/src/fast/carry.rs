@@ -97,12 +97,14 @@ pub(super) struct Carry {
 /// table's index, fuzzy code) ends the tick itself, as
 /// `state::end_register` does, and the carry is not called at all.
 #[derive(Debug, Clone, Copy)]
+#[cfg_attr(not(feature = "jit"), allow(dead_code))]
 pub(super) struct StateReads<'a> {
     pub own: usize,
     pub leaves: &'a [(u32, bool)],
     pub registers: &'a [(BlockId, u32)],
 }
 
+#[cfg_attr(not(feature = "jit"), allow(dead_code))]
 impl StateReads<'_> {
     /// None: the code of a stateless netlist.
     pub const NONE: StateReads<'static> = StateReads {

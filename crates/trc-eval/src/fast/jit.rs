@@ -283,13 +283,20 @@ impl Jit {
         })
     }
 
-    /// One tick at `time`: the code, then (crisp) the blend of the blocks
-    /// it fired or (fuzzy) the faults it recorded, into `actions`. `slots`
-    /// is the state's, which code compiled with [`StateReads`] reads.
+    /// The state's `slots`, which code compiled with [`StateReads`] reads
+    /// (and writes) in the next [`Self::run`]: to be called before every
+    /// run of such code.
     #[inline]
-    pub fn run(&mut self, inputs: &[f64], time: f64, slots: &mut [f64], actions: &mut Actions) {
-        assert!(inputs.len() >= self.inputs, "one value per netlist input");
+    pub fn hand(&mut self, slots: &mut [f64]) {
         hand_state(&mut self.out, self.out_at, self.need, slots);
+    }
+
+    /// One tick at `time`: the code, then (crisp) the blend of the blocks
+    /// it fired or (fuzzy) the faults it recorded, into `actions`; code
+    /// that reads the state after [`Self::hand`].
+    #[inline]
+    pub fn run(&mut self, inputs: &[f64], time: f64, actions: &mut Actions) {
+        assert!(inputs.len() >= self.inputs, "one value per netlist input");
         let third = if self.crisp {
             for &b in fired(&self.active) {
                 self.act[b as usize] = 0.0;
@@ -304,7 +311,9 @@ impl Jit {
         // SAFETY: the buffers have the lengths the code was compiled for
         // (see the module's documentation), `inputs` at least as many
         // values as the netlist has inputs, and the state's slots, whose
-        // address `out` holds when the code reads them, as many as it reads.
+        // address `out` holds when the code reads them, as many as it reads:
+        // such code is only in a `JitEngine` with a carry, which hands it
+        // the tick's state before every run.
         unsafe {
             (self.code.tick)(
                 inputs.as_ptr(),
@@ -1068,15 +1077,20 @@ impl Index {
     }
 
     #[inline(always)]
-    pub fn run(&mut self, inputs: &[f64], time: f64, slots: &mut [f64]) -> usize {
-        assert!(inputs.len() >= self.inputs, "one value per netlist input");
+    /// As [`Jit::hand`].
+    #[inline]
+    pub fn hand(&mut self, slots: &mut [f64]) {
         hand_state(&mut self.out, self.at, self.need, slots);
+    }
+
+    pub fn run(&mut self, inputs: &[f64], time: f64) -> usize {
+        assert!(inputs.len() >= self.inputs, "one value per netlist input");
         let null = std::ptr::null_mut();
         // SAFETY: the code reads only `inputs[i]` for the netlist's inputs
         // (checked by `Netlist::validate`), of which `inputs` has at least
-        // as many, and with [`StateReads`] the state's slots, of which
-        // `slots` has at least as many as it reads, at the address in
-        // `out`'s last word; with classes it writes `out[j]` for `j <
+        // as many, and with [`StateReads`] the state's slots, of which the
+        // last [`Self::hand`] (before every run of such code) checked there
+        // are as many as it reads, at the address in `out`'s last word; with classes it writes `out[j]` for `j <
         // Out::len`, the length of `self.out` (a fault at most once per
         // computed action value), and without, nothing (then `out` holds
         // at most the state's address, else is empty and never read).

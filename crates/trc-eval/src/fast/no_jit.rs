@@ -28,11 +28,15 @@ impl Jit {
         None
     }
 
-    pub fn run(&mut self, _: &[f64], _: f64, _: &mut [f64], _: &mut Actions) {
+    pub fn run(&mut self, _: &[f64], _: f64, _: &mut Actions) {
         match self.never {}
     }
 
     pub fn is_crisp(&self) -> bool {
+        match self.never {}
+    }
+
+    pub fn hand(&mut self, _: &mut [f64]) {
         match self.never {}
     }
 
@@ -70,11 +74,15 @@ impl Index {
         None
     }
 
-    pub fn run(&mut self, _: &[f64], _: f64, _: &mut [f64]) -> usize {
+    pub fn run(&mut self, _: &[f64], _: f64) -> usize {
         match self.never {}
     }
 
     pub fn commands(&self) -> &[f64] {
+        match self.never {}
+    }
+
+    pub fn hand(&mut self, _: &mut [f64]) {
         match self.never {}
     }
 

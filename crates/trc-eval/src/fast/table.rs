@@ -186,13 +186,19 @@ impl Table {
         })
     }
 
-    /// Finds the entry of `inputs` at `time`, the state's `slots` read in
-    /// place ([`StateReads`]) (and, with computed action values, its
-    /// commands, and its faults into `actions`).
+    /// The state's `slots`, which an index compiled with [`StateReads`]
+    /// reads in place in the next [`Self::run`].
+    #[inline]
+    pub fn hand(&mut self, slots: &mut [f64]) {
+        self.index.hand(slots);
+    }
+
+    /// Finds the entry of `inputs` at `time` (and, with computed action
+    /// values, its commands, and its faults into `actions`).
     #[inline(always)]
-    pub fn run(&mut self, inputs: &[f64], time: f64, slots: &mut [f64], actions: &mut Actions) {
+    pub fn run(&mut self, inputs: &[f64], time: f64, actions: &mut Actions) {
         // At most the leaves' bits: always an entry.
-        self.entry = self.index.run(inputs, time, slots) & (self.goal.len() - 1);
+        self.entry = self.index.run(inputs, time) & (self.goal.len() - 1);
         if self.computed {
             actions.take_faults(self.index.fault_words());
         }
