@@ -1076,13 +1076,13 @@ impl Index {
         })
     }
 
-    #[inline(always)]
     /// As [`Jit::hand`].
     #[inline]
     pub fn hand(&mut self, slots: &mut [f64]) {
         hand_state(&mut self.out, self.at, self.need, slots);
     }
 
+    #[inline(always)]
     pub fn run(&mut self, inputs: &[f64], time: f64) -> usize {
         assert!(inputs.len() >= self.inputs, "one value per netlist input");
         let null = std::ptr::null_mut();
