@@ -525,6 +525,10 @@ impl<'n> JitEngine<'n> {
     #[inline(never)]
     fn step_carried(&mut self, inputs: &[f64], time: f64, state: &mut State) {
         self.hand(state);
+        if self.in_code {
+            // The code reads the state and ends the registers itself.
+            return self.run(inputs, time);
+        }
         let mut carry = self.carry.take().expect("a stateful netlist's carry");
         if carry.needs_frame() {
             // Steps 2 to 7 compute gates of their own on it.
@@ -556,16 +560,7 @@ impl<'n> Engine<'n> for JitEngine<'n> {
         debug_assert!(state.fits(self.netlist), "a state made for this netlist");
         // A stateless netlist's tick is the code alone, after one test.
         if self.carry.is_some() {
-            if self.in_code {
-                // The code reads the state and ends the registers itself.
-                // Inlined here: out of line (or with one `match` on the
-                // code instead of two), the stateless tick above measured
-                // up to 10 % slower (code layout), the stateful one 5 %.
-                self.hand(state);
-                self.run(inputs, time)
-            } else {
-                self.step_carried(inputs, time, state)
-            }
+            self.step_carried(inputs, time, state)
         } else {
             self.run(inputs, time)
         }
