@@ -13,3 +13,4 @@ mod expr_programs;
 mod jit_arith;
 mod no_alloc;
 mod state;
+mod tables;

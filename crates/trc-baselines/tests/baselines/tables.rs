@@ -1,0 +1,947 @@
+//! CONTRACT-2 §6's tables across engines and modes (issue 15 point 3:
+//! "evaluated by every engine to the same bits"): random programs with 1–3
+//! `table` declarations (numeric, enumerated and `name` fields, random
+//! `max`), rules whose conditions bind variables with one or two table
+//! atoms, test rows with literals, `_` and bound variables, negate atoms
+//! (negation as failure), compare bound numbers and names, mixed with
+//! percepts under `&`, `|` and `not`; actions with bound numbers and
+//! arithmetic on them, channels selected by enumerated variables, memory
+//! writes, persistence that holds bindings, calls of sub-sequences (one per
+//! value of an enumerated variable). On random frames with 0 to `max` rows
+//! per table (ties and repeated rows, crisp and fuzzy percepts) and random
+//! time steps, every engine is compared with the reference tick by tick
+//! and bit for bit; and the reference's first rule, when it is a lone
+//! binding atom with tests, is checked against §6 computed here directly
+//! (the maximum over the slots and the first maximising slot).
+//!
+//! The generators draw from a stream of random numbers (0 is always the
+//! simplest choice), so that shrinking a failure simplifies its program.
+
+use proptest::prelude::*;
+use trc_eval::{
+    Blend, ChainEngine, Engine, EvalOptions, Evaluator, JitEngine, Mode, State, TNorm, engine,
+};
+use trc_ir::{Cell, InputKind, NameCodes, Netlist, Node};
+
+/// Cases per property; `PROPTEST_CASES` overrides (for a long local run).
+fn cases(default: u32) -> u32 {
+    std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|c| c.parse().ok())
+        .unwrap_or(default)
+}
+
+/// The random choices a program or a frame sequence is built from: each
+/// `pick` takes the next one; past the end, every choice is 0.
+struct Choices<'a> {
+    raw: &'a [u32],
+    at: usize,
+}
+
+impl<'a> Choices<'a> {
+    fn new(raw: &'a [u32]) -> Self {
+        Choices { raw, at: 0 }
+    }
+
+    /// A choice in `0..n`.
+    fn pick(&mut self, n: usize) -> usize {
+        let v = self.raw.get(self.at).copied().unwrap_or(0);
+        self.at += 1;
+        v as usize % n
+    }
+
+    /// True one time in `n` (never past the end).
+    fn one_in(&mut self, n: usize) -> bool {
+        self.pick(n) == n - 1
+    }
+
+    fn of<T: Copy>(&mut self, items: &[T]) -> T {
+        items[self.pick(items.len())]
+    }
+}
+
+/// The enumerations of the enumerated fields: every one a subset of the
+/// declared action `steer`'s `side`.
+const SIDES: [&[&str]; 2] = [&["l", "r"], &["l", "m", "r"]];
+/// The texts of `name` fields; the programs compare with the first three.
+const TEXTS: [&str; 4] = ["bob", "amy", "zed", "kim"];
+/// Numbers of numeric fields, literals and `px`: few, so that rows tie.
+const NUMBERS: [f64; 6] = [0.0, 0.5, 1.0, 2.0, -1.0, 0.25];
+const TABLE_NAMES: [&str; 3] = ["ta", "tb", "tc"];
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Kind {
+    Num,
+    Side(usize),
+    Name,
+}
+
+impl Kind {
+    /// Whether a variable of this kind may stand in a field of `other`: an
+    /// equality test (two enumerations compare by the names they share).
+    fn fits(self, other: Kind) -> bool {
+        matches!(
+            (self, other),
+            (Kind::Num, Kind::Num) | (Kind::Name, Kind::Name) | (Kind::Side(_), Kind::Side(_))
+        )
+    }
+}
+
+#[derive(Debug, Clone)]
+struct TableDef {
+    fields: Vec<Kind>,
+    max: usize,
+}
+
+/// A value in a row, or a literal argument.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Val {
+    Num(f64),
+    Sym(&'static str),
+}
+
+impl std::fmt::Display for Val {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Val::Num(x) => write!(f, "{x}"),
+            Val::Sym(s) => f.write_str(s),
+        }
+    }
+}
+
+/// A literal of a field's kind (for a `name` field, one of the texts the
+/// program compares with, `zed` among them, which rows also hold).
+fn literal(ch: &mut Choices, kind: Kind) -> Val {
+    match kind {
+        Kind::Num => Val::Num(ch.of(&NUMBERS)),
+        Kind::Side(s) => Val::Sym(ch.of(SIDES[s])),
+        Kind::Name => Val::Sym(ch.of(&TEXTS[..3])),
+    }
+}
+
+/// A variable of a rule: its name and kind, and the field of its binding
+/// atom that binds it.
+#[derive(Debug, Clone)]
+struct Var {
+    name: String,
+    kind: Kind,
+    field: usize,
+}
+
+#[derive(Debug, Clone)]
+enum Arg {
+    /// Binds variable `i` of the rule.
+    New(usize),
+    /// Tests equality with bound variable `i`.
+    Bound(usize),
+    Any,
+    Lit(Val),
+}
+
+#[derive(Debug, Clone)]
+struct Atom {
+    table: usize,
+    args: Vec<Arg>,
+}
+
+impl Atom {
+    fn text(&self, vars: &[Var]) -> String {
+        let args: Vec<String> = self
+            .args
+            .iter()
+            .map(|a| match a {
+                Arg::New(v) | Arg::Bound(v) => vars[*v].name.clone(),
+                Arg::Any => "_".to_string(),
+                Arg::Lit(l) => l.to_string(),
+            })
+            .collect();
+        format!("{}({})", TABLE_NAMES[self.table], args.join(", "))
+    }
+}
+
+/// The rule builder's scope: the program's tables and the rule's
+/// variables so far.
+struct Scope<'t> {
+    tables: &'t [TableDef],
+    /// Whether the rule may keep state: persistence, memory, a timed
+    /// sequence (a stateless program is one the fast engines may take
+    /// without carrying state).
+    stateful: bool,
+    vars: Vec<Var>,
+}
+
+impl Scope<'_> {
+    fn bound(&self, pred: impl Fn(Kind) -> bool) -> Vec<usize> {
+        (0..self.vars.len())
+            .filter(|&v| pred(self.vars[v].kind))
+            .collect()
+    }
+
+    fn new_var(&mut self, kind: Kind, field: usize) -> usize {
+        let prefix = match kind {
+            Kind::Num => "D",
+            Kind::Side(_) => "S",
+            Kind::Name => "N",
+        };
+        let name = format!("{prefix}{}", self.vars.len());
+        self.vars.push(Var { name, kind, field });
+        self.vars.len() - 1
+    }
+
+    /// An atom of a random table; with `bind`, binding one new variable at
+    /// least (and the scope's variables are extended), else binding none.
+    fn atom(&mut self, ch: &mut Choices, bind: bool) -> Atom {
+        let table = ch.pick(self.tables.len());
+        let fields = self.tables[table].fields.clone();
+        let mut args = Vec::new();
+        for (f, &kind) in fields.iter().enumerate() {
+            let fitting = self.bound(|k| k.fits(kind));
+            let arg = match ch.pick(6) {
+                0 | 1 if bind => Arg::New(self.new_var(kind, f)),
+                2 if !fitting.is_empty() => Arg::Bound(ch.of(&fitting)),
+                3 => Arg::Lit(literal(ch, kind)),
+                _ => Arg::Any,
+            };
+            args.push(arg);
+        }
+        if bind && !args.iter().any(|a| matches!(a, Arg::New(_))) {
+            let f = ch.pick(fields.len());
+            args[f] = Arg::New(self.new_var(fields[f], f));
+        }
+        Atom { table, args }
+    }
+
+    /// A numeric expression of the bound numbers (`px` when there are none).
+    fn number(&self, ch: &mut Choices) -> String {
+        let nums = self.bound(|k| k == Kind::Num);
+        if nums.is_empty() {
+            return "px".to_string();
+        }
+        let d = &self.vars[ch.of(&nums)].name;
+        let e = &self.vars[ch.of(&nums)].name;
+        match ch.pick(7) {
+            0 | 1 => d.clone(),
+            2 => format!("{d} * 0.5 - 1"),
+            3 => format!("{d} + {e}"),
+            4 => format!("{d} / {e}"),
+            5 => format!("abs({d} - px)"),
+            _ if self.stateful => format!("min({d}, n)"),
+            _ => format!("max({d}, px)"),
+        }
+    }
+
+    /// A condition that binds nothing: percepts, memory, atoms testing rows
+    /// (with bound variables, literals, `_`), negated ones, comparisons of
+    /// bound variables, under `&`, `|`, `not`.
+    fn test(&mut self, ch: &mut Choices, depth: usize) -> String {
+        let nums = self.bound(|k| k == Kind::Num);
+        let names = self.bound(|k| k == Kind::Name);
+        let sides = self.bound(|k| matches!(k, Kind::Side(_)));
+        loop {
+            let got = match ch.pick(12) {
+                0 => Some(ch.of(&["pa", "!pb", "pc", "px > 0.5"]).to_string()),
+                1 => Some(self.atom(ch, false).text(&self.vars)),
+                2 => Some(format!("not {}", self.atom(ch, false).text(&self.vars))),
+                3 | 4 if !nums.is_empty() => {
+                    let d = &self.vars[ch.of(&nums)].name;
+                    let op = ch.of(&["<", "<=", ">", ">=", "==", "!="]);
+                    Some(match ch.pick(3) {
+                        0 => format!("{d} {op} {}", ch.of(&NUMBERS)),
+                        1 => format!("{d} {op} {}", self.vars[ch.of(&nums)].name),
+                        _ => format!("{d} + 1 {op} px"),
+                    })
+                }
+                5 if !names.is_empty() => {
+                    let n = &self.vars[ch.of(&names)].name;
+                    let op = ch.of(&["==", "!="]);
+                    Some(if ch.one_in(2) {
+                        format!("{n} {op} {}", self.vars[ch.of(&names)].name)
+                    } else {
+                        format!("{n} {op} {}", ch.of(&TEXTS[..3]))
+                    })
+                }
+                6 if !sides.is_empty() => {
+                    let s = &self.vars[ch.of(&sides)].name;
+                    let op = ch.of(&["==", "!="]);
+                    Some(if ch.one_in(2) {
+                        format!("{s} {op} {}", self.vars[ch.of(&sides)].name)
+                    } else {
+                        format!("{s} {op} {}", ch.of(&["l", "r"]))
+                    })
+                }
+                7 if depth < 2 => Some(format!(
+                    "({} | {})",
+                    self.test(ch, depth + 1),
+                    self.test(ch, depth + 1)
+                )),
+                8 if depth < 2 => Some(format!(
+                    "not ({} & {})",
+                    self.test(ch, depth + 1),
+                    self.test(ch, depth + 1)
+                )),
+                9 if self.stateful => Some("n > 1".to_string()),
+                10 if !nums.is_empty() => {
+                    let d = &self.vars[ch.of(&nums)].name;
+                    Some(match ch.pick(3) {
+                        0 => format!("up({d}, 0, 2)"),
+                        1 => format!("down({d}, -1, 1)"),
+                        _ => format!("tri({d}, -1, 0.5, 2)"),
+                    })
+                }
+                11 => Some(ch.of(&["pa", "pb", "pc"]).to_string()),
+                _ => None,
+            };
+            if let Some(got) = got {
+                return got;
+            }
+        }
+    }
+
+    /// A condition: 1 to 4 conjuncts, of which 0 to 2 bind variables.
+    fn condition(&mut self, ch: &mut Choices) -> String {
+        let conjuncts = 1 + ch.pick(4);
+        let mut binders = ch.pick(3).min(conjuncts);
+        let mut parts = Vec::new();
+        for i in 0..conjuncts {
+            if binders > 0 && (binders == conjuncts - i || !ch.one_in(3)) {
+                binders -= 1;
+                let atom = self.atom(ch, true);
+                parts.push(atom.text(&self.vars));
+            } else {
+                parts.push(self.test(ch, 0));
+            }
+        }
+        parts.join(" & ")
+    }
+
+    /// The rule's persistence, reading its variables.
+    fn persistence(&mut self, ch: &mut Choices) -> String {
+        let nums = self.bound(|k| k == Kind::Num);
+        if !self.stateful {
+            return String::new();
+        }
+        match ch.pick(9) {
+            0..=2 => String::new(),
+            3 | 4 => format!(" or_while {}", self.test(ch, 0)),
+            5 => format!(" min_time {}", ch.of(&[0.2, 0.5, 1.0])),
+            6 if !nums.is_empty() => format!(" min_time {}", self.vars[ch.of(&nums)].name),
+            7 => format!(" or_while {} min_time 0.3", self.test(ch, 0)),
+            _ => format!(" commit_while {}", self.test(ch, 0)),
+        }
+    }
+
+    /// The rule's actions: plain ones, bound numbers and arithmetic on them,
+    /// enumerated variables selecting channels (undeclared and declared
+    /// actions), memory writes, a timed sequence, sub-sequence calls.
+    fn actions(&mut self, ch: &mut Choices, rule: &str, calls: bool) -> String {
+        let sides = self.bound(|k| matches!(k, Kind::Side(_)));
+        loop {
+            let got = match ch.pick(10) {
+                0 => Some(rule.to_string()),
+                1 | 2 => Some(format!("{rule}({})", self.number(ch))),
+                3 if !sides.is_empty() => {
+                    let s = &self.vars[ch.of(&sides)].name;
+                    Some(format!("turn({s})"))
+                }
+                4 if !sides.is_empty() => {
+                    let s = self.vars[ch.of(&sides)].name.clone();
+                    Some(format!("steer({s}, {})", self.number(ch)))
+                }
+                5 if self.stateful => Some(format!(
+                    "go({}), set(n, {})",
+                    self.number(ch),
+                    self.number(ch)
+                )),
+                6 if self.stateful => Some(format!("[{rule}({}): 0.3, stop]", self.number(ch))),
+                7 if calls && !sides.is_empty() => {
+                    Some(format!("sub({})", self.vars[ch.of(&sides)].name))
+                }
+                8 if calls => Some("sub2".to_string()),
+                9 => Some(format!("{rule}, go({})", self.number(ch))),
+                _ => None,
+            };
+            if let Some(got) = got {
+                return got;
+            }
+        }
+    }
+}
+
+/// A rule: `cond persistence -> actions;`.
+fn rule(ch: &mut Choices, tables: &[TableDef], stateful: bool, name: &str, calls: bool) -> String {
+    let mut scope = Scope {
+        tables,
+        stateful,
+        vars: Vec::new(),
+    };
+    let cond = scope.condition(ch);
+    let persistence = scope.persistence(ch);
+    let actions = scope.actions(ch, name, calls);
+    format!("    {cond}{persistence} -> {actions};\n")
+}
+
+/// A part of the first rule in its simple form, which the oracle computes.
+#[derive(Debug, Clone)]
+enum Part {
+    Test(Atom),
+    NotAtom(Atom),
+    /// A bound number compared with a literal.
+    Cmp(usize, &'static str, f64),
+    /// A bound enumerated or `name` variable `==` (true) or `!=` a name.
+    Eq(usize, bool, &'static str),
+    /// `down(D, a, b)` (true) or `up(D, a, b)` of a bound number: a truth
+    /// that differs from slot to slot.
+    Member(usize, bool, (f64, f64)),
+    /// The truth percept `pa`.
+    Percept,
+}
+
+/// The first rule in a form §6 gives directly: one binding atom, then
+/// tests that bind nothing, no persistence, an action.
+#[derive(Debug, Clone)]
+struct Simple {
+    binder: Atom,
+    parts: Vec<Part>,
+    vars: Vec<Var>,
+}
+
+fn simple(ch: &mut Choices, tables: &[TableDef]) -> Simple {
+    let mut scope = Scope {
+        tables,
+        stateful: false,
+        vars: Vec::new(),
+    };
+    let binder = scope.atom(ch, true);
+    let mut parts = Vec::new();
+    for _ in 0..ch.pick(4) {
+        let nums = scope.bound(|k| k == Kind::Num);
+        let syms = scope.bound(|k| k != Kind::Num);
+        // Mostly parts that differ from slot to slot; the percept once.
+        let part = loop {
+            let got = match ch.pick(9) {
+                0 => Some(Part::Test(scope.atom(ch, false))),
+                1 => Some(Part::NotAtom(scope.atom(ch, false))),
+                2 | 3 if !nums.is_empty() => Some(Part::Member(
+                    ch.of(&nums),
+                    ch.one_in(2),
+                    ch.of(&[(-1.0, 1.0), (0.0, 2.0), (0.0, 0.5), (0.25, 1.0)]),
+                )),
+                4 | 5 if !nums.is_empty() => Some(Part::Cmp(
+                    ch.of(&nums),
+                    ch.of(&["<", "<=", ">", ">=", "==", "!="]),
+                    ch.of(&NUMBERS),
+                )),
+                6 | 7 if !syms.is_empty() => {
+                    let v = ch.of(&syms);
+                    let lit = match literal(ch, scope.vars[v].kind) {
+                        Val::Sym(s) => s,
+                        Val::Num(_) => unreachable!("a name"),
+                    };
+                    Some(Part::Eq(v, ch.one_in(2), lit))
+                }
+                8 if !parts.iter().any(|p| matches!(p, Part::Percept)) => Some(Part::Percept),
+                _ => None,
+            };
+            if let Some(got) = got {
+                break got;
+            }
+        };
+        parts.push(part);
+    }
+    Simple {
+        binder,
+        parts,
+        vars: scope.vars,
+    }
+}
+
+impl Simple {
+    fn text(&self) -> String {
+        let mut parts = vec![self.binder.text(&self.vars)];
+        for p in &self.parts {
+            parts.push(match p {
+                Part::Test(a) => a.text(&self.vars),
+                Part::NotAtom(a) => format!("not {}", a.text(&self.vars)),
+                Part::Cmp(v, op, c) => format!("{} {op} {c}", self.vars[*v].name),
+                Part::Eq(v, eq, s) => {
+                    format!(
+                        "{} {} {s}",
+                        self.vars[*v].name,
+                        if *eq { "==" } else { "!=" }
+                    )
+                }
+                Part::Member(v, down, (a, b)) => format!(
+                    "{}({}, {a}, {b})",
+                    if *down { "down" } else { "up" },
+                    self.vars[*v].name
+                ),
+                Part::Percept => "pa".to_string(),
+            });
+        }
+        let nums: Vec<&Var> = self.vars.iter().filter(|v| v.kind == Kind::Num).collect();
+        let action = match nums.first() {
+            Some(v) => format!("o0({})", v.name),
+            None => "o0".to_string(),
+        };
+        format!("    {} -> {action};\n", parts.join(" & "))
+    }
+
+    /// §6 on one frame: the truth of the condition and the first slot of
+    /// the binding atom's table that reaches it.
+    fn oracle(
+        &self,
+        rows: &[Vec<Vec<Val>>],
+        slots: usize,
+        pa: f64,
+        options: EvalOptions,
+    ) -> (f64, usize) {
+        let t = options.tnorm;
+        let b = |x: bool| if x { 1.0 } else { 0.0 };
+        let table = &rows[self.binder.table];
+        let matches = |atom: &Atom, row: &[Val], bound: &[Option<Val>]| {
+            atom.args.iter().zip(row).all(|(arg, &cell)| match arg {
+                Arg::New(_) | Arg::Any => true,
+                Arg::Bound(v) => bound[*v] == Some(cell),
+                Arg::Lit(l) => *l == cell,
+            })
+        };
+        let any = |atom: &Atom, bound: &[Option<Val>]| {
+            rows[atom.table].iter().any(|row| matches(atom, row, bound))
+        };
+        let mut best: Option<(f64, usize)> = None;
+        // The slots without a row make the atom, so the condition, 0.
+        for k in 0..slots {
+            let k_truth = match table.get(k) {
+                None => 0.0,
+                Some(row) => {
+                    let mut bound = vec![None; self.vars.len()];
+                    for (arg, &cell) in self.binder.args.iter().zip(row) {
+                        if let Arg::New(v) = arg {
+                            bound[*v] = Some(cell);
+                        }
+                    }
+                    let mut acc = b(matches(&self.binder, row, &bound));
+                    for p in &self.parts {
+                        let x = match p {
+                            Part::Test(a) => b(any(a, &bound)),
+                            Part::NotAtom(a) => 1.0 - b(any(a, &bound)),
+                            Part::Cmp(v, op, c) => {
+                                let Some(Val::Num(x)) = bound[*v] else {
+                                    unreachable!("a bound number")
+                                };
+                                b(match *op {
+                                    "<" => x < *c,
+                                    "<=" => x <= *c,
+                                    ">" => x > *c,
+                                    ">=" => x >= *c,
+                                    "==" => x == *c,
+                                    _ => x != *c,
+                                })
+                            }
+                            Part::Eq(v, eq, s) => b((bound[*v] == Some(Val::Sym(s))) == *eq),
+                            Part::Member(v, down, (a, b)) => {
+                                let Some(Val::Num(x)) = bound[*v] else {
+                                    unreachable!("a bound number")
+                                };
+                                let up = if x <= *a {
+                                    0.0
+                                } else if x >= *b {
+                                    1.0
+                                } else {
+                                    (x - a) / (b - a)
+                                };
+                                options.cut(if *down { 1.0 - up } else { up })
+                            }
+                            Part::Percept => options.cut(pa),
+                        };
+                        acc = t.and(acc, x);
+                    }
+                    acc
+                }
+            };
+            if best.is_none_or(|(v, _)| k_truth > v) {
+                best = Some((k_truth, k));
+            }
+        }
+        best.expect("a table has a slot")
+    }
+}
+
+/// A random program: its tables, its text, and its first rule when that
+/// is in the oracle's simple form.
+#[derive(Clone)]
+struct Program {
+    tables: Vec<TableDef>,
+    text: String,
+    simple: Option<Simple>,
+}
+
+/// A failing case shows the program's text.
+impl std::fmt::Debug for Program {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "\n{}", self.text)
+    }
+}
+
+fn program_from(raw: &[u32]) -> Program {
+    let mut ch = Choices::new(raw);
+    let tables: Vec<TableDef> = (0..1 + ch.pick(3))
+        .map(|_| TableDef {
+            fields: (0..1 + ch.pick(3))
+                .map(|_| match ch.pick(4) {
+                    0 => Kind::Num,
+                    1 => Kind::Side(0),
+                    2 => Kind::Side(1),
+                    _ => Kind::Name,
+                })
+                .collect(),
+            max: 1 + ch.pick(8),
+        })
+        .collect();
+    // A third of the programs keep no state.
+    let stateful = !ch.one_in(3);
+    let mut text = String::from("action steer(side: l | m | r, rate);\naction go(v: -2..2);\n");
+    if stateful {
+        text.push_str("mem n = 0;\n");
+    }
+    for (t, def) in tables.iter().enumerate() {
+        let fields: Vec<String> = def
+            .fields
+            .iter()
+            .enumerate()
+            .map(|(f, kind)| match kind {
+                Kind::Num => format!("f{f}"),
+                Kind::Side(s) => format!("f{f}: {}", SIDES[*s].join(" | ")),
+                Kind::Name => format!("f{f}: name"),
+            })
+            .collect();
+        text.push_str(&format!(
+            "table {}({}) max {};\n",
+            TABLE_NAMES[t],
+            fields.join(", "),
+            def.max
+        ));
+    }
+    let simple = ch.one_in(2).then(|| simple(&mut ch, &tables));
+    text.push_str("main seq s {\n");
+    if let Some(s) = &simple {
+        text.push_str(&s.text());
+    }
+    for r in 0..1 + ch.pick(5) {
+        text.push_str(&rule(&mut ch, &tables, stateful, &format!("r{r}"), true));
+    }
+    text.push_str("    true -> idle;\n}\n");
+    let (hold, min_time) = if stateful {
+        (" or_while pa", " min_time 0.2")
+    } else {
+        ("", "")
+    };
+    text.push_str(&format!(
+        "seq sub(s) {{\n    near(s) -> push(s);\n    pb{hold} -> go(px);\n    true -> wait(s);\n}}\n"
+    ));
+    text.push_str("seq sub2 {\n");
+    for r in 0..ch.pick(3) {
+        text.push_str(&rule(&mut ch, &tables, stateful, &format!("q{r}"), false));
+    }
+    text.push_str(&format!(
+        "    pa{min_time} -> go(1);\n    true -> idle;\n}}\n"
+    ));
+    Program {
+        tables,
+        text,
+        simple,
+    }
+}
+
+fn any_program() -> impl Strategy<Value = Program> {
+    prop::collection::vec(any::<u32>(), 0..300).prop_map(|raw| program_from(&raw))
+}
+
+/// One tick: each table's rows (by declaration), the input vector, time.
+#[derive(Debug, Clone)]
+struct Tick {
+    rows: Vec<Vec<Vec<Val>>>,
+    inputs: Vec<f64>,
+    time: f64,
+}
+
+/// A frame sequence for `net` from the random choices `raw`: each table 0
+/// to `max` rows (often a repeat of the row before, for ties), coded as
+/// every host codes them (`Field::code`, one `NameCodes` for the run);
+/// every other truth input crisp or, in a fuzzy run, fuzzy; `px` a number;
+/// time steps of 0 to 0.5 s, now and then 3 s.
+fn ticks(net: &Netlist, tables: &[TableDef], raw: &[u32]) -> Vec<Tick> {
+    let mut ch = Choices::new(raw);
+    let fuzzy = ch.one_in(2);
+    let mut in_table = vec![false; net.inputs.len()];
+    for t in &net.tables.tables {
+        for &i in t.present.iter().chain(&t.values) {
+            in_table[i as usize] = true;
+        }
+    }
+    let mut names = NameCodes::default();
+    let mut time = 0.0;
+    (0..1 + ch.pick(16))
+        .map(|_| {
+            time += ch.of(&[0.1, 0.0, 0.2, 0.5, 3.0]);
+            let mut inputs = vec![0.0; net.inputs.len()];
+            for (i, input) in net.inputs.iter().enumerate() {
+                if in_table[i] {
+                    continue;
+                }
+                inputs[i] = match input.kind {
+                    InputKind::Number => ch.of(&NUMBERS),
+                    InputKind::Truth if fuzzy => ch.of(&[0.0, 1.0, 0.3, 0.5, 0.8]),
+                    InputKind::Truth => ch.of(&[0.0, 1.0]),
+                };
+            }
+            let mut rows = Vec::new();
+            for (t, def) in tables.iter().enumerate() {
+                let mut table: Vec<Vec<Val>> = Vec::new();
+                for _ in 0..ch.pick(def.max + 1) {
+                    let row = match table.last() {
+                        Some(last) if ch.one_in(3) => last.clone(),
+                        _ => def
+                            .fields
+                            .iter()
+                            .map(|&kind| match kind {
+                                Kind::Num => Val::Num(ch.of(&NUMBERS)),
+                                Kind::Side(s) => Val::Sym(ch.of(SIDES[s])),
+                                Kind::Name => Val::Sym(ch.of(&TEXTS)),
+                            })
+                            .collect(),
+                    };
+                    table.push(row);
+                }
+                // A table the program never reads is not in the netlist.
+                if let Some(nt) = net.tables.tables.iter().find(|x| x.name == TABLE_NAMES[t]) {
+                    for slot in 0..def.max {
+                        nt.clear_slot(slot, &mut inputs);
+                    }
+                    for (slot, row) in table.iter().enumerate() {
+                        inputs[nt.present[slot] as usize] = 1.0;
+                        for (f, (field, cell)) in nt.fields.iter().zip(row).enumerate() {
+                            let cell = match cell {
+                                Val::Num(x) => Cell::Number(*x),
+                                Val::Sym(s) => Cell::Text(s),
+                            };
+                            inputs[nt.field_input(slot, f)] = field
+                                .code(cell, &net.tables, &mut names)
+                                .expect("a row of the declared shape");
+                        }
+                    }
+                }
+                rows.push(table);
+            }
+            Tick { rows, inputs, time }
+        })
+        .collect()
+}
+
+fn any_ticks() -> impl Strategy<Value = Vec<u32>> {
+    prop::collection::vec(any::<u32>(), 0..4000)
+}
+
+fn any_options() -> impl Strategy<Value = EvalOptions> {
+    (
+        prop_oneof![Just(Mode::Crisp), Just(Mode::Fuzzy)],
+        prop_oneof![
+            Just(TNorm::Min),
+            Just(TNorm::Product),
+            Just(TNorm::Lukasiewicz)
+        ],
+        prop_oneof![Just(Blend::Sum), Just(Blend::Average), Just(Blend::Max)],
+        prop_oneof![Just(1.0), Just(0.5)],
+    )
+        .prop_map(|(mode, tnorm, blend, cut)| EvalOptions {
+            mode,
+            tnorm,
+            blend,
+            cut,
+        })
+}
+
+fn compile(program: &Program) -> Netlist {
+    trc_lower::compile(&program.text, None).unwrap_or_else(|e| {
+        panic!(
+            "a generated program must compile (a generator bug otherwise):\n{}\n{e:?}",
+            program.text
+        )
+    })
+}
+
+/// Checks the reference's first rule against [`Simple::oracle`]: its
+/// condition, and every variable's selected value (the picked slot's).
+fn check_oracle(
+    simple: &Simple,
+    program: &Program,
+    net: &Netlist,
+    reference: &Evaluator,
+    tick: &Tick,
+    options: EvalOptions,
+) -> Result<(), TestCaseError> {
+    let block = &net.blocks[net.instances[0].blocks[0] as usize];
+    let Node::Chain(chain) = net.nodes[block.input as usize] else {
+        return Err(TestCaseError::fail(format!(
+            "the first rule's K is not a chain\n{}",
+            program.text
+        )));
+    };
+    let pa = net
+        .inputs
+        .iter()
+        .position(|i| i.key == "pa")
+        .map_or(0.0, |i| tick.inputs[i]);
+    // The slots of the binding atom's table, rows or not.
+    let max = program.tables[simple.binder.table].max;
+    let (k, pick) = simple.oracle(&tick.rows, max, pa, options);
+    let ctx = || format!("at {:.1} s ({options:?})\n{}", tick.time, program.text);
+    // The rule's K (its activation also depends on the rules that commit).
+    prop_assert_eq!(
+        reference.value(block.input).to_bits(),
+        k.to_bits(),
+        "the first rule's K: {} vs §6's {} (slot {}), {:?}: {}",
+        reference.value(block.input),
+        k,
+        pick,
+        tick.rows,
+        ctx()
+    );
+    let table = net
+        .tables
+        .tables
+        .iter()
+        .find(|t| t.name == TABLE_NAMES[simple.binder.table])
+        .expect("the binding atom's table");
+    for v in &simple.vars {
+        let s = net
+            .tables
+            .selectors
+            .iter()
+            .position(|s| s.chain == chain && s.name == v.name);
+        // A variable the rest of the rule never reads has no selector.
+        let Some(s) = s else { continue };
+        let node = net
+            .nodes
+            .iter()
+            .position(|n| *n == Node::Select(s as u32))
+            .expect("a selector's node");
+        let want = tick.inputs[table.field_input(pick, v.field)];
+        prop_assert_eq!(
+            reference.value(node as u32).to_bits(),
+            want.to_bits(),
+            "{} bound from slot {} of {:?}: {}",
+            v.name,
+            pick,
+            tick.rows,
+            ctx()
+        );
+    }
+    Ok(())
+}
+
+/// Whether the fast engines take table netlists. Today they decline them
+/// (`Shape::of`), but a stateful one makes them panic before they decline
+/// (`carry::split` builds a tape of its `Chain`/`Select`/`Bound` gates
+/// first: see [`a_stateful_table_program_is_declined_or_taken_not_a_panic`]),
+/// so the property below sets up the engines only for stateless table
+/// programs. Enable once the fast engines take tables (h-ftab), with the
+/// two ignored tests below.
+const FAST_ENGINES_TAKE_TABLES: bool = false;
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(100), ..ProptestConfig::default() })]
+
+    /// Issue 15 point 3: every engine evaluates tables to the reference's
+    /// bits, tick by tick (activations, commands, goal, faults, memory);
+    /// and the reference's first rule, in its simple form, is §6's.
+    #[test]
+    fn every_engine_evaluates_tables_as_the_reference(
+        program in any_program(),
+        raw in any_ticks(),
+        options in any_options(),
+    ) {
+        let net = compile(&program);
+        let text = &program.text;
+        // Every engine that takes the netlist: `trc_eval::engine`'s pick,
+        // and the fast engines by name when they take it.
+        let mut engines: Vec<Box<dyn Engine + '_>> = Vec::new();
+        if FAST_ENGINES_TAKE_TABLES || !net.is_stateful() {
+            engines.push(engine(&net, options));
+            if let Some(chain) = ChainEngine::new(&net, options) {
+                engines.push(Box::new(chain));
+            }
+            if let Some(jit) = JitEngine::new(&net, options) {
+                engines.push(Box::new(jit));
+            }
+        }
+        let mut reference = Evaluator::new(&net, options);
+        let mut want_state = State::new(&net);
+        let mut states: Vec<State> = engines.iter().map(|e| e.state()).collect();
+        for (tick, frame) in ticks(&net, &program.tables, &raw).iter().enumerate() {
+            reference.step(&frame.inputs, frame.time, &mut want_state);
+            if let Some(simple) = &program.simple {
+                check_oracle(simple, &program, &net, &reference, frame, options)?;
+            }
+            for (e, state) in engines.iter_mut().zip(&mut states) {
+                e.step(&frame.inputs, frame.time, state);
+                let ctx = || format!("{} at tick {tick} ({options:?}) rows {:?}\n{text}", e.name(), frame.rows);
+                for b in 0..net.blocks.len() as u32 {
+                    prop_assert_eq!(
+                        e.activation(b).to_bits(),
+                        reference.activation(b).to_bits(),
+                        "block {}: {}", b, ctx()
+                    );
+                }
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                prop_assert_eq!(bits(e.commands()), bits(reference.commands()), "{}", ctx());
+                prop_assert_eq!(e.goal().to_bits(), reference.goal().to_bits(), "{}", ctx());
+                let faults = |e: &dyn Engine| {
+                    e.faults()
+                        .iter()
+                        .map(|f| (f.output, f.value.to_bits()))
+                        .collect::<Vec<_>>()
+                };
+                prop_assert_eq!(faults(&**e), faults(&reference), "{}", ctx());
+                prop_assert_eq!(bits(state.memory()), bits(want_state.memory()), "{}", ctx());
+            }
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(100), ..ProptestConfig::default() })]
+
+    /// The fast engines take every table program, so that the property
+    /// above compares them (`trc_eval::engine` then picks one of them).
+    #[test]
+    #[ignore = "enable once the fast engines take tables (h-ftab)"]
+    fn the_fast_engines_take_every_table_program(
+        program in any_program(),
+        options in any_options(),
+    ) {
+        let net = compile(&program);
+        prop_assert!(ChainEngine::new(&net, options).is_some(), "{}", program.text);
+        prop_assert_ne!(engine(&net, options).name(), "reference", "{}", program.text);
+    }
+}
+
+/// `ChainEngine::new`, `JitEngine::new` and `trc_eval::engine` on a
+/// stateful program with a table (a memory write of a bound number) panic
+/// in `carry::split` ("Shape::of declines netlists with tables", reached
+/// before `Shape::of` is asked).
+#[test]
+#[ignore = "enable once the fast engines take tables (h-ftab)"]
+fn a_stateful_table_program_is_declined_or_taken_not_a_panic() {
+    let text = "table t(f) max 2;\nmem n = 0;\nmain seq s { t(D) -> set(n, D); true -> idle; }\n";
+    let net = trc_lower::compile(text, None).expect("compiles");
+    for mode in [Mode::Crisp, Mode::Fuzzy] {
+        let options = EvalOptions {
+            mode,
+            ..EvalOptions::default()
+        };
+        let _ = ChainEngine::new(&net, options);
+        let _ = JitEngine::new(&net, options);
+        let _ = engine(&net, options);
+    }
+}
