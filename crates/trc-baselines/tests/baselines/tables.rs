@@ -119,12 +119,13 @@ fn literal(ch: &mut Choices, kind: Kind) -> Val {
     }
 }
 
-/// A variable of a rule: its name and kind, and the field of its binding
-/// atom that binds it.
+/// A variable of a rule: its name and kind, its binding atom (the rule's
+/// `binder`-th) and the field that binds it.
 #[derive(Debug, Clone)]
 struct Var {
     name: String,
     kind: Kind,
+    binder: usize,
     field: usize,
 }
 
@@ -168,6 +169,8 @@ struct Scope<'t> {
     /// without carrying state).
     stateful: bool,
     vars: Vec<Var>,
+    /// The binding atoms so far.
+    binders: usize,
 }
 
 impl Scope<'_> {
@@ -184,7 +187,12 @@ impl Scope<'_> {
             Kind::Name => "N",
         };
         let name = format!("{prefix}{}", self.vars.len());
-        self.vars.push(Var { name, kind, field });
+        self.vars.push(Var {
+            name,
+            kind,
+            binder: self.binders,
+            field,
+        });
         self.vars.len() - 1
     }
 
@@ -207,6 +215,9 @@ impl Scope<'_> {
         if bind && !args.iter().any(|a| matches!(a, Arg::New(_))) {
             let f = ch.pick(fields.len());
             args[f] = Arg::New(self.new_var(fields[f], f));
+        }
+        if bind {
+            self.binders += 1;
         }
         Atom { table, args }
     }
@@ -373,6 +384,7 @@ fn rule(ch: &mut Choices, tables: &[TableDef], stateful: bool, name: &str, calls
         tables,
         stateful,
         vars: Vec::new(),
+        binders: 0,
     };
     let cond = scope.condition(ch);
     let persistence = scope.persistence(ch);
@@ -396,11 +408,12 @@ enum Part {
     Percept,
 }
 
-/// The first rule in a form §6 gives directly: one binding atom, then
-/// tests that bind nothing, no persistence, an action.
+/// The first rule in a form §6 gives directly: one or two binding atoms
+/// (the second may test the first's variables), then tests that bind
+/// nothing, no persistence, an action.
 #[derive(Debug, Clone)]
 struct Simple {
-    binder: Atom,
+    binders: Vec<Atom>,
     parts: Vec<Part>,
     vars: Vec<Var>,
 }
@@ -410,8 +423,12 @@ fn simple(ch: &mut Choices, tables: &[TableDef]) -> Simple {
         tables,
         stateful: false,
         vars: Vec::new(),
+        binders: 0,
     };
-    let binder = scope.atom(ch, true);
+    let mut binders = vec![scope.atom(ch, true)];
+    if ch.one_in(3) {
+        binders.push(scope.atom(ch, true));
+    }
     let mut parts = Vec::new();
     for _ in 0..ch.pick(4) {
         let nums = scope.bound(|k| k == Kind::Num);
@@ -449,7 +466,7 @@ fn simple(ch: &mut Choices, tables: &[TableDef]) -> Simple {
         parts.push(part);
     }
     Simple {
-        binder,
+        binders,
         parts,
         vars: scope.vars,
     }
@@ -457,7 +474,7 @@ fn simple(ch: &mut Choices, tables: &[TableDef]) -> Simple {
 
 impl Simple {
     fn text(&self) -> String {
-        let mut parts = vec![self.binder.text(&self.vars)];
+        let mut parts: Vec<String> = self.binders.iter().map(|a| a.text(&self.vars)).collect();
         for p in &self.parts {
             parts.push(match p {
                 Part::Test(a) => a.text(&self.vars),
@@ -486,18 +503,18 @@ impl Simple {
         format!("    {} -> {action};\n", parts.join(" & "))
     }
 
-    /// §6 on one frame: the truth of the condition and the first slot of
-    /// the binding atom's table that reaches it.
+    /// §6 on one frame: the truth of the condition, the maximum over the
+    /// combinations of the binding atoms' slots (`maxes`), and the first
+    /// combination that reaches it, the first atom outermost.
     fn oracle(
         &self,
         rows: &[Vec<Vec<Val>>],
-        slots: usize,
+        maxes: &[usize],
         pa: f64,
         options: EvalOptions,
-    ) -> (f64, usize) {
+    ) -> (f64, Vec<usize>) {
         let t = options.tnorm;
         let b = |x: bool| if x { 1.0 } else { 0.0 };
-        let table = &rows[self.binder.table];
         let matches = |atom: &Atom, row: &[Val], bound: &[Option<Val>]| {
             atom.args.iter().zip(row).all(|(arg, &cell)| match arg {
                 Arg::New(_) | Arg::Any => true,
@@ -508,19 +525,38 @@ impl Simple {
         let any = |atom: &Atom, bound: &[Option<Val>]| {
             rows[atom.table].iter().any(|row| matches(atom, row, bound))
         };
-        let mut best: Option<(f64, usize)> = None;
-        // The slots without a row make the atom, so the condition, 0.
-        for k in 0..slots {
-            let k_truth = match table.get(k) {
+        let mut best: Option<(f64, Vec<usize>)> = None;
+        let combinations: usize = maxes.iter().product();
+        for c in 0..combinations {
+            let mut slots = vec![0; maxes.len()];
+            let mut rest = c;
+            for (j, m) in maxes.iter().enumerate().rev() {
+                slots[j] = rest % m;
+                rest /= m;
+            }
+            // A slot without a row makes its atom, so the condition, 0.
+            let found: Option<Vec<&Vec<Val>>> = self
+                .binders
+                .iter()
+                .zip(&slots)
+                .map(|(a, &k)| rows[a.table].get(k))
+                .collect();
+            let k_truth = match found {
                 None => 0.0,
-                Some(row) => {
+                Some(found) => {
                     let mut bound = vec![None; self.vars.len()];
-                    for (arg, &cell) in self.binder.args.iter().zip(row) {
-                        if let Arg::New(v) = arg {
-                            bound[*v] = Some(cell);
+                    let mut acc = 1.0;
+                    for (j, (atom, row)) in self.binders.iter().zip(found).enumerate() {
+                        // Bound first: a variable named twice in the atom
+                        // tests its own row's fields for equality.
+                        for (arg, &cell) in atom.args.iter().zip(row) {
+                            if let Arg::New(v) = arg {
+                                bound[*v] = Some(cell);
+                            }
                         }
+                        let x = b(matches(atom, row, &bound));
+                        acc = if j == 0 { x } else { t.and(acc, x) };
                     }
-                    let mut acc = b(matches(&self.binder, row, &bound));
                     for p in &self.parts {
                         let x = match p {
                             Part::Test(a) => b(any(a, &bound)),
@@ -559,8 +595,8 @@ impl Simple {
                     acc
                 }
             };
-            if best.is_none_or(|(v, _)| k_truth > v) {
-                best = Some((k_truth, k));
+            if best.as_ref().is_none_or(|(v, _)| k_truth > *v) {
+                best = Some((k_truth, slots));
             }
         }
         best.expect("a table has a slot")
@@ -792,28 +828,32 @@ fn check_oracle(
         .iter()
         .position(|i| i.key == "pa")
         .map_or(0.0, |i| tick.inputs[i]);
-    // The slots of the binding atom's table, rows or not.
-    let max = program.tables[simple.binder.table].max;
-    let (k, pick) = simple.oracle(&tick.rows, max, pa, options);
+    // The slots of the binding atoms' tables, rows or not.
+    let maxes: Vec<usize> = simple
+        .binders
+        .iter()
+        .map(|a| program.tables[a.table].max)
+        .collect();
+    let (k, pick) = simple.oracle(&tick.rows, &maxes, pa, options);
     let ctx = || format!("at {:.1} s ({options:?})\n{}", tick.time, program.text);
     // The rule's K (its activation also depends on the rules that commit).
     prop_assert_eq!(
         reference.value(block.input).to_bits(),
         k.to_bits(),
-        "the first rule's K: {} vs §6's {} (slot {}), {:?}: {}",
+        "the first rule's K: {} vs §6's {} (slots {:?}), {:?}: {}",
         reference.value(block.input),
         k,
         pick,
         tick.rows,
         ctx()
     );
-    let table = net
-        .tables
-        .tables
-        .iter()
-        .find(|t| t.name == TABLE_NAMES[simple.binder.table])
-        .expect("the binding atom's table");
     for v in &simple.vars {
+        let table = net
+            .tables
+            .tables
+            .iter()
+            .find(|t| t.name == TABLE_NAMES[simple.binders[v.binder].table])
+            .expect("the binding atom's table");
         let s = net
             .tables
             .selectors
@@ -826,11 +866,11 @@ fn check_oracle(
             .iter()
             .position(|n| *n == Node::Select(s as u32))
             .expect("a selector's node");
-        let want = tick.inputs[table.field_input(pick, v.field)];
+        let want = tick.inputs[table.field_input(pick[v.binder], v.field)];
         prop_assert_eq!(
             reference.value(node as u32).to_bits(),
             want.to_bits(),
-            "{} bound from slot {} of {:?}: {}",
+            "{} bound from slots {:?} of {:?}: {}",
             v.name,
             pick,
             tick.rows,
