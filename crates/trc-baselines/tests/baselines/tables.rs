@@ -168,6 +168,9 @@ struct Scope<'t> {
     /// sequence (a stateless program is one the fast engines may take
     /// without carrying state).
     stateful: bool,
+    /// Whether conditions may take membership degrees of bound numbers
+    /// (fuzzy truths on crisp frames).
+    degrees: bool,
     vars: Vec<Var>,
     /// The binding atoms so far.
     binders: usize,
@@ -291,7 +294,7 @@ impl Scope<'_> {
                     self.test(ch, depth + 1)
                 )),
                 9 if self.stateful => Some("n > 1".to_string()),
-                10 if !nums.is_empty() => {
+                10 if self.degrees && !nums.is_empty() => {
                     let d = &self.vars[ch.of(&nums)].name;
                     Some(match ch.pick(3) {
                         0 => format!("up({d}, 0, 2)"),
@@ -379,10 +382,17 @@ impl Scope<'_> {
 }
 
 /// A rule: `cond persistence -> actions;`.
-fn rule(ch: &mut Choices, tables: &[TableDef], stateful: bool, name: &str, calls: bool) -> String {
+fn rule(
+    ch: &mut Choices,
+    tables: &[TableDef],
+    (stateful, degrees): (bool, bool),
+    name: &str,
+    calls: bool,
+) -> String {
     let mut scope = Scope {
         tables,
         stateful,
+        degrees,
         vars: Vec::new(),
         binders: 0,
     };
@@ -418,10 +428,11 @@ struct Simple {
     vars: Vec<Var>,
 }
 
-fn simple(ch: &mut Choices, tables: &[TableDef]) -> Simple {
+fn simple(ch: &mut Choices, tables: &[TableDef], degrees: bool) -> Simple {
     let mut scope = Scope {
         tables,
         stateful: false,
+        degrees,
         vars: Vec::new(),
         binders: 0,
     };
@@ -438,7 +449,7 @@ fn simple(ch: &mut Choices, tables: &[TableDef]) -> Simple {
             let got = match ch.pick(9) {
                 0 => Some(Part::Test(scope.atom(ch, false))),
                 1 => Some(Part::NotAtom(scope.atom(ch, false))),
-                2 | 3 if !nums.is_empty() => Some(Part::Member(
+                2 | 3 if degrees && !nums.is_empty() => Some(Part::Member(
                     ch.of(&nums),
                     ch.one_in(2),
                     ch.of(&[(-1.0, 1.0), (0.0, 2.0), (0.0, 0.5), (0.25, 1.0)]),
@@ -619,7 +630,9 @@ impl std::fmt::Debug for Program {
     }
 }
 
-fn program_from(raw: &[u32]) -> Program {
+/// A program from the random choices `raw`; with `degrees`, its
+/// conditions may take membership degrees of bound numbers.
+fn program_from(raw: &[u32], degrees: bool) -> Program {
     let mut ch = Choices::new(raw);
     let tables: Vec<TableDef> = (0..1 + ch.pick(3))
         .map(|_| TableDef {
@@ -658,13 +671,19 @@ fn program_from(raw: &[u32]) -> Program {
             def.max
         ));
     }
-    let simple = ch.one_in(2).then(|| simple(&mut ch, &tables));
+    let simple = ch.one_in(2).then(|| simple(&mut ch, &tables, degrees));
     text.push_str("main seq s {\n");
     if let Some(s) = &simple {
         text.push_str(&s.text());
     }
     for r in 0..1 + ch.pick(5) {
-        text.push_str(&rule(&mut ch, &tables, stateful, &format!("r{r}"), true));
+        text.push_str(&rule(
+            &mut ch,
+            &tables,
+            (stateful, degrees),
+            &format!("r{r}"),
+            true,
+        ));
     }
     text.push_str("    true -> idle;\n}\n");
     let (hold, min_time) = if stateful {
@@ -677,7 +696,13 @@ fn program_from(raw: &[u32]) -> Program {
     ));
     text.push_str("seq sub2 {\n");
     for r in 0..ch.pick(3) {
-        text.push_str(&rule(&mut ch, &tables, stateful, &format!("q{r}"), false));
+        text.push_str(&rule(
+            &mut ch,
+            &tables,
+            (stateful, degrees),
+            &format!("q{r}"),
+            false,
+        ));
     }
     text.push_str(&format!(
         "    pa{min_time} -> go(1);\n    true -> idle;\n}}\n"
@@ -690,7 +715,7 @@ fn program_from(raw: &[u32]) -> Program {
 }
 
 fn any_program() -> impl Strategy<Value = Program> {
-    prop::collection::vec(any::<u32>(), 0..300).prop_map(|raw| program_from(&raw))
+    prop::collection::vec(any::<u32>(), 0..300).prop_map(|raw| program_from(&raw, true))
 }
 
 /// One tick: each table's rows (by declaration), the input vector, time.
@@ -704,11 +729,12 @@ struct Tick {
 /// A frame sequence for `net` from the random choices `raw`: each table 0
 /// to `max` rows (often a repeat of the row before, for ties), coded as
 /// every host codes them (`Field::code`, one `NameCodes` for the run);
-/// every other truth input crisp or, in a fuzzy run, fuzzy; `px` a number;
+/// every other truth input crisp or, in a fuzzy run (never with `crisp`),
+/// fuzzy; `px` a number;
 /// time steps of 0 to 0.5 s, now and then 3 s.
-fn ticks(net: &Netlist, tables: &[TableDef], raw: &[u32]) -> Vec<Tick> {
+fn ticks(net: &Netlist, tables: &[TableDef], raw: &[u32], crisp: bool) -> Vec<Tick> {
     let mut ch = Choices::new(raw);
-    let fuzzy = ch.one_in(2);
+    let fuzzy = ch.one_in(2) && !crisp;
     let mut in_table = vec![false; net.inputs.len()];
     for t in &net.tables.tables {
         for &i in t.present.iter().chain(&t.values) {
@@ -918,7 +944,7 @@ proptest! {
         let mut reference = Evaluator::new(&net, options);
         let mut want_state = State::new(&net);
         let mut states: Vec<State> = engines.iter().map(|e| e.state()).collect();
-        for (tick, frame) in ticks(&net, &program.tables, &raw).iter().enumerate() {
+        for (tick, frame) in ticks(&net, &program.tables, &raw, false).iter().enumerate() {
             reference.step(&frame.inputs, frame.time, &mut want_state);
             if let Some(simple) = &program.simple {
                 check_oracle(simple, &program, &net, &reference, frame, options)?;
@@ -983,5 +1009,44 @@ fn a_stateful_table_program_is_declined_or_taken_not_a_panic() {
         let _ = ChainEngine::new(&net, options);
         let _ = JitEngine::new(&net, options);
         let _ = engine(&net, options);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(100), ..ProptestConfig::default() })]
+
+    /// CONTRACT-2 §5 with §6: "with crisp inputs this is exactly the crisp
+    /// rule", held bindings included (docs/language.md: the held term is
+    /// `T(p, S(K, H))` so that it is): on crisp frames, and conditions
+    /// without membership degrees, fuzzy mode gives crisp mode's bits.
+    #[test]
+    fn fuzzy_tables_on_crisp_frames_are_the_crisp_tables(
+        program in prop::collection::vec(any::<u32>(), 0..300)
+            .prop_map(|raw| program_from(&raw, false)),
+        raw in any_ticks(),
+        options in any_options(),
+    ) {
+        let net = compile(&program);
+        let text = &program.text;
+        let crisp = EvalOptions { mode: Mode::Crisp, ..options };
+        let fuzzy = EvalOptions { mode: Mode::Fuzzy, ..options };
+        let mut c = Evaluator::new(&net, crisp);
+        let mut f = Evaluator::new(&net, fuzzy);
+        let (mut sc, mut sf) = (State::new(&net), State::new(&net));
+        for (tick, frame) in ticks(&net, &program.tables, &raw, true).iter().enumerate() {
+            c.step(&frame.inputs, frame.time, &mut sc);
+            f.step(&frame.inputs, frame.time, &mut sf);
+            let ctx = || format!("tick {tick} ({options:?}) rows {:?}\n{text}", frame.rows);
+            for b in 0..net.blocks.len() as u32 {
+                prop_assert_eq!(
+                    c.activation(b).to_bits(),
+                    f.activation(b).to_bits(),
+                    "block {}: {}", b, ctx()
+                );
+            }
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            prop_assert_eq!(bits(c.commands()), bits(f.commands()), "{}", ctx());
+            prop_assert_eq!(bits(sc.memory()), bits(sf.memory()), "{}", ctx());
+        }
     }
 }
