@@ -425,10 +425,13 @@ enum Part {
 struct Simple {
     binders: Vec<Atom>,
     parts: Vec<Part>,
+    /// An `or_while` of these parts, when not empty.
+    hold: Vec<Part>,
     vars: Vec<Var>,
 }
 
-fn simple(ch: &mut Choices, tables: &[TableDef], degrees: bool) -> Simple {
+/// The first rule in its simple form; with `hold`, with an `or_while`.
+fn simple(ch: &mut Choices, tables: &[TableDef], degrees: bool, hold: bool) -> Simple {
     let mut scope = Scope {
         tables,
         stateful: false,
@@ -440,8 +443,26 @@ fn simple(ch: &mut Choices, tables: &[TableDef], degrees: bool) -> Simple {
     if ch.one_in(3) {
         binders.push(scope.atom(ch, true));
     }
+    let n = ch.pick(4);
+    let parts = simple_parts(ch, &mut scope, n);
+    let hold = if hold {
+        let n = 1 + ch.pick(2);
+        simple_parts(ch, &mut scope, n)
+    } else {
+        Vec::new()
+    };
+    Simple {
+        binders,
+        parts,
+        hold,
+        vars: scope.vars,
+    }
+}
+
+/// `n` parts that bind nothing, for [`simple`].
+fn simple_parts(ch: &mut Choices, scope: &mut Scope, n: usize) -> Vec<Part> {
     let mut parts = Vec::new();
-    for _ in 0..ch.pick(4) {
+    for _ in 0..n {
         let nums = scope.bound(|k| k == Kind::Num);
         let syms = scope.bound(|k| k != Kind::Num);
         // Mostly parts that differ from slot to slot; the percept once.
@@ -449,7 +470,7 @@ fn simple(ch: &mut Choices, tables: &[TableDef], degrees: bool) -> Simple {
             let got = match ch.pick(9) {
                 0 => Some(Part::Test(scope.atom(ch, false))),
                 1 => Some(Part::NotAtom(scope.atom(ch, false))),
-                2 | 3 if degrees && !nums.is_empty() => Some(Part::Member(
+                2 | 3 if scope.degrees && !nums.is_empty() => Some(Part::Member(
                     ch.of(&nums),
                     ch.one_in(2),
                     ch.of(&[(-1.0, 1.0), (0.0, 2.0), (0.0, 0.5), (0.25, 1.0)]),
@@ -476,42 +497,116 @@ fn simple(ch: &mut Choices, tables: &[TableDef], degrees: bool) -> Simple {
         };
         parts.push(part);
     }
-    Simple {
-        binders,
-        parts,
-        vars: scope.vars,
-    }
+    parts
 }
 
 impl Simple {
+    fn part_text(&self, p: &Part) -> String {
+        match p {
+            Part::Test(a) => a.text(&self.vars),
+            Part::NotAtom(a) => format!("not {}", a.text(&self.vars)),
+            Part::Cmp(v, op, c) => format!("{} {op} {c}", self.vars[*v].name),
+            Part::Eq(v, eq, s) => {
+                let op = if *eq { "==" } else { "!=" };
+                format!("{} {op} {s}", self.vars[*v].name)
+            }
+            Part::Member(v, down, (a, b)) => format!(
+                "{}({}, {a}, {b})",
+                if *down { "down" } else { "up" },
+                self.vars[*v].name
+            ),
+            Part::Percept => "pa".to_string(),
+        }
+    }
+
     fn text(&self) -> String {
         let mut parts: Vec<String> = self.binders.iter().map(|a| a.text(&self.vars)).collect();
-        for p in &self.parts {
-            parts.push(match p {
-                Part::Test(a) => a.text(&self.vars),
-                Part::NotAtom(a) => format!("not {}", a.text(&self.vars)),
-                Part::Cmp(v, op, c) => format!("{} {op} {c}", self.vars[*v].name),
-                Part::Eq(v, eq, s) => {
-                    format!(
-                        "{} {} {s}",
-                        self.vars[*v].name,
-                        if *eq { "==" } else { "!=" }
-                    )
-                }
-                Part::Member(v, down, (a, b)) => format!(
-                    "{}({}, {a}, {b})",
-                    if *down { "down" } else { "up" },
-                    self.vars[*v].name
-                ),
-                Part::Percept => "pa".to_string(),
-            });
-        }
+        parts.extend(self.parts.iter().map(|p| self.part_text(p)));
+        let hold = if self.hold.is_empty() {
+            String::new()
+        } else {
+            let hold: Vec<String> = self.hold.iter().map(|p| self.part_text(p)).collect();
+            format!(" or_while {}", hold.join(" & "))
+        };
         let nums: Vec<&Var> = self.vars.iter().filter(|v| v.kind == Kind::Num).collect();
         let action = match nums.first() {
             Some(v) => format!("o0({})", v.name),
             None => "o0".to_string(),
         };
-        format!("    {} -> {action};\n", parts.join(" & "))
+        format!("    {}{hold} -> {action};\n", parts.join(" & "))
+    }
+
+    /// The truth of a part under the values `bound`.
+    fn part_truth(
+        &self,
+        p: &Part,
+        rows: &[Vec<Vec<Val>>],
+        bound: &[Option<Val>],
+        pa: f64,
+        options: EvalOptions,
+    ) -> f64 {
+        let b = |x: bool| if x { 1.0 } else { 0.0 };
+        let any = |atom: &Atom| {
+            rows[atom.table]
+                .iter()
+                .any(|row| matches(atom, row, bound, false))
+        };
+        let number = |v: usize| match bound[v] {
+            Some(Val::Num(x)) => x,
+            _ => unreachable!("a bound number"),
+        };
+        match p {
+            Part::Test(a) => b(any(a)),
+            Part::NotAtom(a) => 1.0 - b(any(a)),
+            Part::Cmp(v, op, c) => {
+                let x = number(*v);
+                b(match *op {
+                    "<" => x < *c,
+                    "<=" => x <= *c,
+                    ">" => x > *c,
+                    ">=" => x >= *c,
+                    "==" => x == *c,
+                    _ => x != *c,
+                })
+            }
+            Part::Eq(v, eq, s) => b((bound[*v] == Some(Val::Sym(s))) == *eq),
+            Part::Member(v, down, (lo, hi)) => {
+                let x = number(*v);
+                let up = if x <= *lo {
+                    0.0
+                } else if x >= *hi {
+                    1.0
+                } else {
+                    (x - lo) / (hi - lo)
+                };
+                options.cut(if *down { 1.0 - up } else { up })
+            }
+            Part::Percept => options.cut(pa),
+        }
+    }
+
+    /// Crisp §5.3: the condition and the hold under the values `held`
+    /// (every binding atom then binds nothing: some row matches them).
+    fn held(
+        &self,
+        rows: &[Vec<Vec<Val>>],
+        held: &[Option<Val>],
+        pa: f64,
+        options: EvalOptions,
+    ) -> (bool, bool) {
+        let k = self
+            .binders
+            .iter()
+            .all(|a| rows[a.table].iter().any(|row| matches(a, row, held, true)))
+            && self
+                .parts
+                .iter()
+                .all(|p| self.part_truth(p, rows, held, pa, options) == 1.0);
+        let h = self
+            .hold
+            .iter()
+            .all(|p| self.part_truth(p, rows, held, pa, options) == 1.0);
+        (k, h && !self.hold.is_empty())
     }
 
     /// §6 on one frame: the truth of the condition, the maximum over the
@@ -526,16 +621,6 @@ impl Simple {
     ) -> (f64, Vec<usize>) {
         let t = options.tnorm;
         let b = |x: bool| if x { 1.0 } else { 0.0 };
-        let matches = |atom: &Atom, row: &[Val], bound: &[Option<Val>]| {
-            atom.args.iter().zip(row).all(|(arg, &cell)| match arg {
-                Arg::New(_) | Arg::Any => true,
-                Arg::Bound(v) => bound[*v] == Some(cell),
-                Arg::Lit(l) => *l == cell,
-            })
-        };
-        let any = |atom: &Atom, bound: &[Option<Val>]| {
-            rows[atom.table].iter().any(|row| matches(atom, row, bound))
-        };
         let mut best: Option<(f64, Vec<usize>)> = None;
         let combinations: usize = maxes.iter().product();
         for c in 0..combinations {
@@ -565,42 +650,11 @@ impl Simple {
                                 bound[*v] = Some(cell);
                             }
                         }
-                        let x = b(matches(atom, row, &bound));
+                        let x = b(matches(atom, row, &bound, false));
                         acc = if j == 0 { x } else { t.and(acc, x) };
                     }
                     for p in &self.parts {
-                        let x = match p {
-                            Part::Test(a) => b(any(a, &bound)),
-                            Part::NotAtom(a) => 1.0 - b(any(a, &bound)),
-                            Part::Cmp(v, op, c) => {
-                                let Some(Val::Num(x)) = bound[*v] else {
-                                    unreachable!("a bound number")
-                                };
-                                b(match *op {
-                                    "<" => x < *c,
-                                    "<=" => x <= *c,
-                                    ">" => x > *c,
-                                    ">=" => x >= *c,
-                                    "==" => x == *c,
-                                    _ => x != *c,
-                                })
-                            }
-                            Part::Eq(v, eq, s) => b((bound[*v] == Some(Val::Sym(s))) == *eq),
-                            Part::Member(v, down, (a, b)) => {
-                                let Some(Val::Num(x)) = bound[*v] else {
-                                    unreachable!("a bound number")
-                                };
-                                let up = if x <= *a {
-                                    0.0
-                                } else if x >= *b {
-                                    1.0
-                                } else {
-                                    (x - a) / (b - a)
-                                };
-                                options.cut(if *down { 1.0 - up } else { up })
-                            }
-                            Part::Percept => options.cut(pa),
-                        };
+                        let x = self.part_truth(p, rows, &bound, pa, options);
                         acc = t.and(acc, x);
                     }
                     acc
@@ -612,6 +666,17 @@ impl Simple {
         }
         best.expect("a table has a slot")
     }
+}
+
+/// Whether `row` matches `atom` under the values `bound`; with `fixed`, the
+/// variables it would bind are fixed too (a held binding).
+fn matches(atom: &Atom, row: &[Val], bound: &[Option<Val>], fixed: bool) -> bool {
+    atom.args.iter().zip(row).all(|(arg, &cell)| match arg {
+        Arg::New(v) if fixed => bound[*v] == Some(cell),
+        Arg::New(_) | Arg::Any => true,
+        Arg::Bound(v) => bound[*v] == Some(cell),
+        Arg::Lit(l) => *l == cell,
+    })
 }
 
 /// A random program: its tables, its text, and its first rule when that
@@ -631,8 +696,10 @@ impl std::fmt::Debug for Program {
 }
 
 /// A program from the random choices `raw`; with `degrees`, its
-/// conditions may take membership degrees of bound numbers.
-fn program_from(raw: &[u32], degrees: bool) -> Program {
+/// conditions may take membership degrees of bound numbers; with `held`,
+/// only a first rule in its simple form with an `or_while`, then two
+/// rules without tables.
+fn program_from(raw: &[u32], degrees: bool, held: bool) -> Program {
     let mut ch = Choices::new(raw);
     let tables: Vec<TableDef> = (0..1 + ch.pick(3))
         .map(|_| TableDef {
@@ -671,7 +738,21 @@ fn program_from(raw: &[u32], degrees: bool) -> Program {
             def.max
         ));
     }
-    let simple = ch.one_in(2).then(|| simple(&mut ch, &tables, degrees));
+    if held {
+        let simple = simple(&mut ch, &tables, degrees, true);
+        text.push_str(&format!(
+            "main seq s {{\n{}    pb -> r1;\n    true -> idle;\n}}\n",
+            simple.text()
+        ));
+        return Program {
+            tables,
+            text,
+            simple: Some(simple),
+        };
+    }
+    let simple = ch
+        .one_in(2)
+        .then(|| simple(&mut ch, &tables, degrees, false));
     text.push_str("main seq s {\n");
     if let Some(s) = &simple {
         text.push_str(&s.text());
@@ -715,7 +796,7 @@ fn program_from(raw: &[u32], degrees: bool) -> Program {
 }
 
 fn any_program() -> impl Strategy<Value = Program> {
-    prop::collection::vec(any::<u32>(), 0..300).prop_map(|raw| program_from(&raw, true))
+    prop::collection::vec(any::<u32>(), 0..300).prop_map(|raw| program_from(&raw, true, false))
 }
 
 /// One tick: each table's rows (by declaration), the input vector, time.
@@ -1022,7 +1103,7 @@ proptest! {
     #[test]
     fn fuzzy_tables_on_crisp_frames_are_the_crisp_tables(
         program in prop::collection::vec(any::<u32>(), 0..300)
-            .prop_map(|raw| program_from(&raw, false)),
+            .prop_map(|raw| program_from(&raw, false, false)),
         raw in any_ticks(),
         options in any_options(),
     ) {
@@ -1047,6 +1128,113 @@ proptest! {
             let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             prop_assert_eq!(bits(c.commands()), bits(f.commands()), "{}", ctx());
             prop_assert_eq!(bits(sc.memory()), bits(sf.memory()), "{}", ctx());
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(100), ..ProptestConfig::default() })]
+
+    /// CONTRACT-2 §5.3 with §6, crisp, computed here: a rule `K or_while H`
+    /// that binds variables, chosen on the previous tick, first evaluates
+    /// `K` and `H` under the values it was bound to then, and keeps them if
+    /// either holds; only otherwise is it bound afresh (§6's first
+    /// solution), or not chosen.
+    #[test]
+    fn a_held_rule_keeps_its_binding_while_its_condition_or_hold_holds_under_it(
+        program in prop::collection::vec(any::<u32>(), 0..300)
+            .prop_map(|raw| program_from(&raw, false, true)),
+        raw in any_ticks(),
+        options in any_options(),
+    ) {
+        let options = EvalOptions { mode: Mode::Crisp, ..options };
+        let net = compile(&program);
+        let simple = program.simple.as_ref().expect("the held rule");
+        let block = net.instances[0].blocks[0];
+        // The choice between the held values and the fresh ones: the one
+        // chain without atoms (no other rule binds).
+        let chain = net
+            .tables
+            .chains
+            .iter()
+            .position(|c| c.atoms.is_empty())
+            .expect("the held rule's choice") as u32;
+        let maxes: Vec<usize> = simple.binders.iter().map(|a| program.tables[a.table].max).collect();
+        let mut reference = Evaluator::new(&net, options);
+        let mut state = State::new(&net);
+        // The values (and their codes) the rule was bound to on the
+        // previous tick, if it was chosen then.
+        let mut prev: Option<Vec<(Val, f64)>> = None;
+        for (tick, frame) in ticks(&net, &program.tables, &raw, true).iter().enumerate() {
+            reference.step(&frame.inputs, frame.time, &mut state);
+            let pa = net
+                .inputs
+                .iter()
+                .position(|i| i.key == "pa")
+                .map_or(0.0, |i| frame.inputs[i]);
+            let (k, pick) = simple.oracle(&frame.rows, &maxes, pa, options);
+            let kept = prev.as_ref().is_some_and(|held| {
+                let held: Vec<Option<Val>> = held.iter().map(|&(v, _)| Some(v)).collect();
+                let (k, h) = simple.held(&frame.rows, &held, pa, options);
+                k || h
+            });
+            let chosen = kept || k == 1.0;
+            let ctx = || format!(
+                "tick {tick}: kept {kept}, fresh {k} at {pick:?}, held {prev:?}, rows {:?}\n{}",
+                frame.rows, program.text
+            );
+            prop_assert_eq!(
+                reference.activation(block),
+                if chosen { 1.0 } else { 0.0 },
+                "{}", ctx()
+            );
+            if !chosen {
+                prev = None;
+                continue;
+            }
+            let values: Vec<(Val, f64)> = if kept {
+                prev.clone().expect("kept")
+            } else {
+                simple
+                    .vars
+                    .iter()
+                    .map(|v| {
+                        let atom = &simple.binders[v.binder];
+                        let table = net
+                            .tables
+                            .tables
+                            .iter()
+                            .find(|t| t.name == TABLE_NAMES[atom.table])
+                            .expect("the binding atom's table");
+                        let slot = pick[v.binder];
+                        let row = &frame.rows[atom.table][slot];
+                        (row[v.field], frame.inputs[table.field_input(slot, v.field)])
+                    })
+                    .collect()
+            };
+            for (v, &(_, code)) in simple.vars.iter().zip(&values) {
+                let s = net
+                    .tables
+                    .selectors
+                    .iter()
+                    .position(|s| s.chain == chain && s.name == v.name);
+                // A variable the rest of the rule never reads has no selector.
+                let Some(s) = s else { continue };
+                let node = net
+                    .nodes
+                    .iter()
+                    .position(|n| *n == Node::Select(s as u32))
+                    .expect("a selector's node");
+                prop_assert_eq!(
+                    reference.value(node as u32).to_bits(),
+                    code.to_bits(),
+                    "{} = {}: {}",
+                    v.name,
+                    reference.value(node as u32),
+                    ctx()
+                );
+            }
+            prev = Some(values);
         }
     }
 }
