@@ -10,9 +10,13 @@
 //! value of an enumerated variable). On random frames with 0 to `max` rows
 //! per table (ties and repeated rows, crisp and fuzzy percepts) and random
 //! time steps, every engine is compared with the reference tick by tick
-//! and bit for bit; and the reference's first rule, when it is a lone
-//! binding atom with tests, is checked against §6 computed here directly
-//! (the maximum over the slots and the first maximising slot).
+//! and bit for bit. The reference is also checked against §6 and §5.3
+//! computed here directly, for rules in a simple form (one or two binding
+//! atoms, then tests that bind nothing): their condition is the maximum
+//! over the combinations of slots, their variables the first maximising
+//! combination's values, and with `or_while` (crisp) a held binding is
+//! kept while the condition or the hold holds under it. And on crisp
+//! frames, fuzzy mode gives crisp mode's bits.
 //!
 //! The generators draw from a stream of random numbers (0 is always the
 //! simplest choice), so that shrinking a failure simplifies its program.
@@ -402,7 +406,7 @@ fn rule(
     format!("    {cond}{persistence} -> {actions};\n")
 }
 
-/// A part of the first rule in its simple form, which the oracle computes.
+/// A part of a rule in the simple form, which the oracle computes.
 #[derive(Debug, Clone)]
 enum Part {
     Test(Atom),
@@ -418,7 +422,7 @@ enum Part {
     Percept,
 }
 
-/// The first rule in a form §6 gives directly: one or two binding atoms
+/// A rule in a form §6 gives directly: one or two binding atoms
 /// (the second may test the first's variables), then tests that bind
 /// nothing, no persistence, an action.
 #[derive(Debug, Clone)]
@@ -430,7 +434,7 @@ struct Simple {
     vars: Vec<Var>,
 }
 
-/// The first rule in its simple form; with `hold`, with an `or_while`.
+/// A rule in the simple form; with `hold`, with an `or_while`.
 fn simple(ch: &mut Choices, tables: &[TableDef], degrees: bool, hold: bool) -> Simple {
     let mut scope = Scope {
         tables,
@@ -519,7 +523,8 @@ impl Simple {
         }
     }
 
-    fn text(&self) -> String {
+    /// The rule's text, as rule `r` of its sequence (its action `o{r}`).
+    fn text(&self, r: usize) -> String {
         let mut parts: Vec<String> = self.binders.iter().map(|a| a.text(&self.vars)).collect();
         parts.extend(self.parts.iter().map(|p| self.part_text(p)));
         let hold = if self.hold.is_empty() {
@@ -530,8 +535,8 @@ impl Simple {
         };
         let nums: Vec<&Var> = self.vars.iter().filter(|v| v.kind == Kind::Num).collect();
         let action = match nums.first() {
-            Some(v) => format!("o0({})", v.name),
-            None => "o0".to_string(),
+            Some(v) => format!("o{r}({})", v.name),
+            None => format!("o{r}"),
         };
         format!("    {}{hold} -> {action};\n", parts.join(" & "))
     }
@@ -679,13 +684,14 @@ fn matches(atom: &Atom, row: &[Val], bound: &[Option<Val>], fixed: bool) -> bool
     })
 }
 
-/// A random program: its tables, its text, and its first rule when that
-/// is in the oracle's simple form.
+/// A random program: its tables, its text, and its rules in the oracle's
+/// simple form.
 #[derive(Clone)]
 struct Program {
     tables: Vec<TableDef>,
     text: String,
-    simple: Option<Simple>,
+    /// The main sequence's rules in the simple form, by index.
+    simple: Vec<(usize, Simple)>,
 }
 
 /// A failing case shows the program's text.
@@ -742,29 +748,32 @@ fn program_from(raw: &[u32], degrees: bool, held: bool) -> Program {
         let simple = simple(&mut ch, &tables, degrees, true);
         text.push_str(&format!(
             "main seq s {{\n{}    pb -> r1;\n    true -> idle;\n}}\n",
-            simple.text()
+            simple.text(0)
         ));
         return Program {
             tables,
             text,
-            simple: Some(simple),
+            simple: vec![(0, simple)],
         };
     }
-    let simple = ch
-        .one_in(2)
-        .then(|| simple(&mut ch, &tables, degrees, false));
+    // Rules in the simple form, whose K and bound values are computed here
+    // (the first rule half the time, the others a third), among the others.
+    let mut simples = Vec::new();
     text.push_str("main seq s {\n");
-    if let Some(s) = &simple {
-        text.push_str(&s.text());
-    }
-    for r in 0..1 + ch.pick(5) {
-        text.push_str(&rule(
-            &mut ch,
-            &tables,
-            (stateful, degrees),
-            &format!("r{r}"),
-            true,
-        ));
+    for r in 0..2 + ch.pick(5) {
+        if ch.one_in(if r == 0 { 2 } else { 3 }) {
+            let s = simple(&mut ch, &tables, degrees, false);
+            text.push_str(&s.text(r));
+            simples.push((r, s));
+        } else {
+            text.push_str(&rule(
+                &mut ch,
+                &tables,
+                (stateful, degrees),
+                &format!("r{r}"),
+                true,
+            ));
+        }
     }
     text.push_str("    true -> idle;\n}\n");
     let (hold, min_time) = if stateful {
@@ -791,7 +800,7 @@ fn program_from(raw: &[u32], degrees: bool, held: bool) -> Program {
     Program {
         tables,
         text,
-        simple,
+        simple: simples,
     }
 }
 
@@ -913,20 +922,21 @@ fn compile(program: &Program) -> Netlist {
     })
 }
 
-/// Checks the reference's first rule against [`Simple::oracle`]: its
-/// condition, and every variable's selected value (the picked slot's).
+/// Checks the reference's rule `r` of the main sequence against
+/// [`Simple::oracle`]: its condition, and every variable's selected value
+/// (the picked slot's).
 fn check_oracle(
-    simple: &Simple,
+    (r, simple): &(usize, Simple),
     program: &Program,
     net: &Netlist,
     reference: &Evaluator,
     tick: &Tick,
     options: EvalOptions,
 ) -> Result<(), TestCaseError> {
-    let block = &net.blocks[net.instances[0].blocks[0] as usize];
+    let block = &net.blocks[net.instances[0].blocks[*r] as usize];
     let Node::Chain(chain) = net.nodes[block.input as usize] else {
         return Err(TestCaseError::fail(format!(
-            "the first rule's K is not a chain\n{}",
+            "rule {r}'s K is not a chain\n{}",
             program.text
         )));
     };
@@ -947,7 +957,8 @@ fn check_oracle(
     prop_assert_eq!(
         reference.value(block.input).to_bits(),
         k.to_bits(),
-        "the first rule's K: {} vs §6's {} (slots {:?}), {:?}: {}",
+        "rule {}'s K: {} vs §6's {} (slots {:?}), {:?}: {}",
+        r,
         reference.value(block.input),
         k,
         pick,
@@ -1001,7 +1012,7 @@ proptest! {
 
     /// Issue 15 point 3: every engine evaluates tables to the reference's
     /// bits, tick by tick (activations, commands, goal, faults, memory);
-    /// and the reference's first rule, in its simple form, is §6's.
+    /// and the reference's rules in the simple form are §6's.
     #[test]
     fn every_engine_evaluates_tables_as_the_reference(
         program in any_program(),
@@ -1027,7 +1038,7 @@ proptest! {
         let mut states: Vec<State> = engines.iter().map(|e| e.state()).collect();
         for (tick, frame) in ticks(&net, &program.tables, &raw, false).iter().enumerate() {
             reference.step(&frame.inputs, frame.time, &mut want_state);
-            if let Some(simple) = &program.simple {
+            for simple in &program.simple {
                 check_oracle(simple, &program, &net, &reference, frame, options)?;
             }
             for (e, state) in engines.iter_mut().zip(&mut states) {
@@ -1149,7 +1160,7 @@ proptest! {
     ) {
         let options = EvalOptions { mode: Mode::Crisp, ..options };
         let net = compile(&program);
-        let simple = program.simple.as_ref().expect("the held rule");
+        let simple = &program.simple[0].1;
         let block = net.instances[0].blocks[0];
         // The choice between the held values and the fresh ones: the one
         // chain without atoms (no other rule binds).
