@@ -415,6 +415,11 @@ enum Part {
     Cmp(usize, &'static str, f64),
     /// A bound enumerated or `name` variable `==` (true) or `!=` a name.
     Eq(usize, bool, &'static str),
+    /// Two bound numbers compared.
+    CmpVars(usize, &'static str, usize),
+    /// Two bound variables, both `name` or both enumerated (by the names
+    /// their enumerations share), `==` (true) or `!=`.
+    EqVars(usize, bool, usize),
     /// `down(D, a, b)` (true) or `up(D, a, b)` of a bound number: a truth
     /// that differs from slot to slot.
     Member(usize, bool, (f64, f64)),
@@ -471,7 +476,7 @@ fn simple_parts(ch: &mut Choices, scope: &mut Scope, n: usize) -> Vec<Part> {
         let syms = scope.bound(|k| k != Kind::Num);
         // Mostly parts that differ from slot to slot; the percept once.
         let part = loop {
-            let got = match ch.pick(9) {
+            let got = match ch.pick(11) {
                 0 => Some(Part::Test(scope.atom(ch, false))),
                 1 => Some(Part::NotAtom(scope.atom(ch, false))),
                 2 | 3 if scope.degrees && !nums.is_empty() => Some(Part::Member(
@@ -493,6 +498,20 @@ fn simple_parts(ch: &mut Choices, scope: &mut Scope, n: usize) -> Vec<Part> {
                     Some(Part::Eq(v, ch.one_in(2), lit))
                 }
                 8 if !parts.iter().any(|p| matches!(p, Part::Percept)) => Some(Part::Percept),
+                9 if !nums.is_empty() => Some(Part::CmpVars(
+                    ch.of(&nums),
+                    ch.of(&["<", "<=", ">", ">=", "==", "!="]),
+                    ch.of(&nums),
+                )),
+                10 if !syms.is_empty() => {
+                    let v = ch.of(&syms);
+                    let same: Vec<usize> = syms
+                        .iter()
+                        .copied()
+                        .filter(|&w| scope.vars[w].kind.fits(scope.vars[v].kind))
+                        .collect();
+                    Some(Part::EqVars(v, ch.one_in(2), ch.of(&same)))
+                }
                 _ => None,
             };
             if let Some(got) = got {
@@ -510,6 +529,13 @@ impl Simple {
             Part::Test(a) => a.text(&self.vars),
             Part::NotAtom(a) => format!("not {}", a.text(&self.vars)),
             Part::Cmp(v, op, c) => format!("{} {op} {c}", self.vars[*v].name),
+            Part::CmpVars(v, op, w) => {
+                format!("{} {op} {}", self.vars[*v].name, self.vars[*w].name)
+            }
+            Part::EqVars(v, eq, w) => {
+                let op = if *eq { "==" } else { "!=" };
+                format!("{} {op} {}", self.vars[*v].name, self.vars[*w].name)
+            }
             Part::Eq(v, eq, s) => {
                 let op = if *eq { "==" } else { "!=" };
                 format!("{} {op} {s}", self.vars[*v].name)
@@ -560,20 +586,22 @@ impl Simple {
             Some(Val::Num(x)) => x,
             _ => unreachable!("a bound number"),
         };
+        let compare = |x: f64, op: &str, y: f64| {
+            b(match op {
+                "<" => x < y,
+                "<=" => x <= y,
+                ">" => x > y,
+                ">=" => x >= y,
+                "==" => x == y,
+                _ => x != y,
+            })
+        };
         match p {
             Part::Test(a) => b(any(a)),
             Part::NotAtom(a) => 1.0 - b(any(a)),
-            Part::Cmp(v, op, c) => {
-                let x = number(*v);
-                b(match *op {
-                    "<" => x < *c,
-                    "<=" => x <= *c,
-                    ">" => x > *c,
-                    ">=" => x >= *c,
-                    "==" => x == *c,
-                    _ => x != *c,
-                })
-            }
+            Part::Cmp(v, op, c) => compare(number(*v), op, *c),
+            Part::CmpVars(v, op, w) => compare(number(*v), op, number(*w)),
+            Part::EqVars(v, eq, w) => b((bound[*v] == bound[*w]) == *eq),
             Part::Eq(v, eq, s) => b((bound[*v] == Some(Val::Sym(s))) == *eq),
             Part::Member(v, down, (lo, hi)) => {
                 let x = number(*v);
@@ -1246,6 +1274,40 @@ proptest! {
                 );
             }
             prev = Some(values);
+        }
+    }
+}
+
+/// Two enumerations compare by the names they share, not by index: `r`
+/// is the second value of `l | r` and `m` the second of `l | m | r`.
+#[test]
+fn variables_of_two_enumerations_compare_by_name() {
+    let text = "table ta(f0: l | r) max 1;\ntable tb(f0: l | m | r) max 1;\n\
+                main seq s {\n    ta(S0) & tb(S1) & S0 == S1 -> same;\n    \
+                ta(S0) & tb(S0) -> shared;\n    true -> idle;\n}\n";
+    let net = trc_lower::compile(text, None).expect("compiles");
+    let mut names = NameCodes::default();
+    for (a, b, same) in [("r", "m", false), ("r", "r", true), ("l", "l", true)] {
+        let mut inputs = vec![0.0; net.inputs.len()];
+        for (t, cell) in net.tables.tables.iter().zip([a, b]) {
+            inputs[t.present[0] as usize] = 1.0;
+            inputs[t.field_input(0, 0)] = t.fields[0]
+                .code(Cell::Text(cell), &net.tables, &mut names)
+                .expect("a value");
+        }
+        for mode in [Mode::Crisp, Mode::Fuzzy] {
+            let options = EvalOptions {
+                mode,
+                ..EvalOptions::default()
+            };
+            let mut reference = Evaluator::new(&net, options);
+            let mut state = State::new(&net);
+            reference.step(&inputs, 0.0, &mut state);
+            // Both rules' K: `==`, and a later atom testing the variable.
+            let want = if same { 1.0 } else { 0.0 };
+            for block in &net.blocks[..2] {
+                assert_eq!(reference.value(block.input), want, "{a}, {b}: {}", block.id);
+            }
         }
     }
 }
