@@ -437,6 +437,9 @@ struct Simple {
     /// An `or_while` of these parts, when not empty.
     hold: Vec<Part>,
     vars: Vec<Var>,
+    /// Whether the action calls `sub` with the first enumerated variable
+    /// (when there is one) instead of driving `o{r}`.
+    call: bool,
 }
 
 /// A rule in the simple form; with `hold`, with an `or_while`.
@@ -465,6 +468,7 @@ fn simple(ch: &mut Choices, tables: &[TableDef], degrees: bool, hold: bool) -> S
         parts,
         hold,
         vars: scope.vars,
+        call: ch.one_in(3),
     }
 }
 
@@ -560,11 +564,21 @@ impl Simple {
             format!(" or_while {}", hold.join(" & "))
         };
         let nums: Vec<&Var> = self.vars.iter().filter(|v| v.kind == Kind::Num).collect();
-        let action = match nums.first() {
-            Some(v) => format!("o{r}({})", v.name),
-            None => format!("o{r}"),
+        let action = match (nums.first(), self.called()) {
+            (_, Some(v)) => format!("sub({})", self.vars[v].name),
+            (Some(v), None) => format!("o{r}({})", v.name),
+            (None, None) => format!("o{r}"),
         };
         format!("    {}{hold} -> {action};\n", parts.join(" & "))
+    }
+
+    /// The variable the action passes to `sub`, if it calls it.
+    fn called(&self) -> Option<usize> {
+        let side = self
+            .vars
+            .iter()
+            .position(|v| matches!(v.kind, Kind::Side(_)));
+        side.filter(|_| self.call)
     }
 
     /// The truth of a part under the values `bound`.
@@ -1022,6 +1036,42 @@ fn check_oracle(
             tick.rows,
             ctx()
         );
+    }
+    // A call of `sub` with an enumerated variable, crisp: the instance of
+    // the variable's value is enabled while the rule is chosen (one
+    // instance per value), and its first rule `near(s) -> push(s)` reads
+    // that value's key.
+    if let (Some(v), Mode::Crisp) = (simple.called(), options.mode) {
+        let var = &simple.vars[v];
+        let row = tick.rows[simple.binders[var.binder].table].get(pick[var.binder]);
+        let value = row.map(|row| row[var.field]);
+        let caller = net.instances[0].blocks[*r];
+        let chosen = reference.activation(caller) == 1.0;
+        let mut called = 0;
+        for instance in net.instances.iter().filter(|i| i.caller == Some(caller)) {
+            let trc_ir::ArgValue::Name(name) = &instance.args[0] else {
+                unreachable!("an enumerated value")
+            };
+            let near = net
+                .inputs
+                .iter()
+                .position(|i| i.key == format!("near({name})"))
+                .expect("the instance's percept");
+            let enabled = chosen && matches!(value, Some(Val::Sym(s)) if s == name);
+            called += usize::from(enabled);
+            let want = enabled && options.cut(tick.inputs[near]) == 1.0;
+            prop_assert_eq!(
+                reference.activation(instance.blocks[0]),
+                if want { 1.0 } else { 0.0 },
+                "sub({}) called by rule {} with {} = {:?}: {}",
+                name,
+                r,
+                var.name,
+                value,
+                ctx()
+            );
+        }
+        prop_assert_eq!(called, usize::from(chosen), "{}", ctx());
     }
     Ok(())
 }
