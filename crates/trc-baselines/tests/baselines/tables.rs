@@ -436,13 +436,22 @@ struct Simple {
     parts: Vec<Part>,
     /// An `or_while` of these parts, when not empty.
     hold: Vec<Part>,
+    /// A `min_time`: a literal, or a bound number (the held value).
+    min_time: Option<MinTime>,
     vars: Vec<Var>,
     /// Whether the action calls `sub` with the first enumerated variable
     /// (when there is one) instead of driving `o{r}`.
     call: bool,
 }
 
-/// A rule in the simple form; with `hold`, with an `or_while`.
+#[derive(Debug, Clone, Copy)]
+enum MinTime {
+    Lit(f64),
+    Var(usize),
+}
+
+/// A rule in the simple form; with `hold`, with an `or_while`, a
+/// `min_time` or both.
 fn simple(ch: &mut Choices, tables: &[TableDef], degrees: bool, hold: bool) -> Simple {
     let mut scope = Scope {
         tables,
@@ -457,16 +466,27 @@ fn simple(ch: &mut Choices, tables: &[TableDef], degrees: bool, hold: bool) -> S
     }
     let n = ch.pick(4);
     let parts = simple_parts(ch, &mut scope, n);
-    let hold = if hold {
-        let n = 1 + ch.pick(2);
-        simple_parts(ch, &mut scope, n)
+    let (hold, min_time) = if hold {
+        let nums = scope.bound(|k| k == Kind::Num);
+        let min_time = match ch.pick(4) {
+            1 => Some(MinTime::Lit(ch.of(&[0.2, 0.5, 1.0]))),
+            2 if !nums.is_empty() => Some(MinTime::Var(ch.of(&nums))),
+            _ => None,
+        };
+        let n = if min_time.is_some() {
+            ch.pick(3)
+        } else {
+            1 + ch.pick(2)
+        };
+        (simple_parts(ch, &mut scope, n), min_time)
     } else {
-        Vec::new()
+        (Vec::new(), None)
     };
     Simple {
         binders,
         parts,
         hold,
+        min_time,
         vars: scope.vars,
         call: ch.one_in(3),
     }
@@ -562,6 +582,11 @@ impl Simple {
         } else {
             let hold: Vec<String> = self.hold.iter().map(|p| self.part_text(p)).collect();
             format!(" or_while {}", hold.join(" & "))
+        };
+        let hold = match self.min_time {
+            None => hold,
+            Some(MinTime::Lit(d)) => format!("{hold} min_time {d}"),
+            Some(MinTime::Var(v)) => format!("{hold} min_time {}", self.vars[v].name),
         };
         let nums: Vec<&Var> = self.vars.iter().filter(|v| v.kind == Kind::Num).collect();
         let action = match (nums.first(), self.called()) {
@@ -1224,11 +1249,13 @@ proptest! {
 proptest! {
     #![proptest_config(ProptestConfig { cases: cases(100), ..ProptestConfig::default() })]
 
-    /// CONTRACT-2 §5.3 with §6, crisp, computed here: a rule `K or_while H`
-    /// that binds variables, chosen on the previous tick, first evaluates
-    /// `K` and `H` under the values it was bound to then, and keeps them if
-    /// either holds; only otherwise is it bound afresh (§6's first
-    /// solution), or not chosen.
+    /// CONTRACT-2 §5.3 with §6, crisp, computed here: a rule `K or_while C
+    /// min_time D` (either part or both) that binds variables, chosen on
+    /// the previous tick, first evaluates `K` and `H = C ∨ age < D` under
+    /// the values it was bound to then, and keeps them if either holds;
+    /// only otherwise is it bound afresh (§6's first solution), or not
+    /// chosen. The stretch of being chosen (`age`) goes on through a fresh
+    /// binding.
     #[test]
     fn a_held_rule_keeps_its_binding_while_its_condition_or_hold_holds_under_it(
         program in prop::collection::vec(any::<u32>(), 0..300)
@@ -1254,6 +1281,8 @@ proptest! {
         // The values (and their codes) the rule was bound to on the
         // previous tick, if it was chosen then.
         let mut prev: Option<Vec<(Val, f64)>> = None;
+        // The first tick of the rule's current stretch of being chosen.
+        let mut start = f64::NAN;
         for (tick, frame) in ticks(&net, &program.tables, &raw, true).iter().enumerate() {
             reference.step(&frame.inputs, frame.time, &mut state);
             let pa = net
@@ -1265,7 +1294,18 @@ proptest! {
             let kept = prev.as_ref().is_some_and(|held| {
                 let held: Vec<Option<Val>> = held.iter().map(|&(v, _)| Some(v)).collect();
                 let (k, h) = simple.held(&frame.rows, &held, pa, options);
-                k || h
+                // `age < D`, one IEEE subtraction; D under the held values.
+                let young = simple.min_time.is_some_and(|d| {
+                    let d = match d {
+                        MinTime::Lit(d) => d,
+                        MinTime::Var(v) => match held[v] {
+                            Some(Val::Num(x)) => x,
+                            _ => unreachable!("a number"),
+                        },
+                    };
+                    frame.time - start < d
+                });
+                k || h || young
             });
             let chosen = kept || k == 1.0;
             let ctx = || format!(
@@ -1280,6 +1320,9 @@ proptest! {
             if !chosen {
                 prev = None;
                 continue;
+            }
+            if prev.is_none() {
+                start = frame.time;
             }
             let values: Vec<(Val, f64)> = if kept {
                 prev.clone().expect("kept")
