@@ -438,6 +438,8 @@ struct Simple {
     hold: Vec<Part>,
     /// A `min_time`: a literal, or a bound number (the held value).
     min_time: Option<MinTime>,
+    /// `commit_while` instead of `or_while` (with a non-empty `hold`).
+    commit: bool,
     vars: Vec<Var>,
     /// Whether the action calls `sub` with the first enumerated variable
     /// (when there is one) instead of driving `o{r}`.
@@ -484,6 +486,7 @@ fn simple(ch: &mut Choices, tables: &[TableDef], degrees: bool, hold: bool) -> S
     };
     Simple {
         binders,
+        commit: !hold.is_empty() && ch.one_in(2),
         parts,
         hold,
         min_time,
@@ -581,7 +584,12 @@ impl Simple {
             String::new()
         } else {
             let hold: Vec<String> = self.hold.iter().map(|p| self.part_text(p)).collect();
-            format!(" or_while {}", hold.join(" & "))
+            let kind = if self.commit {
+                "commit_while"
+            } else {
+                "or_while"
+            };
+            format!(" {kind} {}", hold.join(" & "))
         };
         let hold = match self.min_time {
             None => hold,
@@ -813,14 +821,17 @@ fn program_from(raw: &[u32], degrees: bool, held: bool) -> Program {
     }
     if held {
         let simple = simple(&mut ch, &tables, degrees, true);
+        // First, or after a rule without tables.
+        let r = ch.pick(2);
+        let above = if r == 1 { "    pb -> r0;\n" } else { "" };
         text.push_str(&format!(
-            "main seq s {{\n{}    pb -> r1;\n    true -> idle;\n}}\n",
-            simple.text(0)
+            "main seq s {{\n{above}{}    pc -> r2;\n    true -> idle;\n}}\n",
+            simple.text(r)
         ));
         return Program {
             tables,
             text,
-            simple: vec![(0, simple)],
+            simple: vec![(r, simple)],
         };
     }
     // Rules in the simple form, whose K and bound values are computed here
@@ -1249,13 +1260,14 @@ proptest! {
 proptest! {
     #![proptest_config(ProptestConfig { cases: cases(100), ..ProptestConfig::default() })]
 
-    /// CONTRACT-2 §5.3 with §6, crisp, computed here: a rule `K or_while C
+    /// CONTRACT-2 §5 with §6, crisp, computed here: a rule `K or_while C
     /// min_time D` (either part or both) that binds variables, chosen on
     /// the previous tick, first evaluates `K` and `H = C ∨ age < D` under
     /// the values it was bound to then, and keeps them if either holds;
     /// only otherwise is it bound afresh (§6's first solution), or not
-    /// chosen. The stretch of being chosen (`age`) goes on through a fresh
-    /// binding.
+    /// chosen. With `commit_while` it is chosen while `H` holds under them
+    /// whatever the rule above it says (and else like the others with `K`).
+    /// The stretch of being chosen (`age`) goes on through a fresh binding.
     #[test]
     fn a_held_rule_keeps_its_binding_while_its_condition_or_hold_holds_under_it(
         program in prop::collection::vec(any::<u32>(), 0..300)
@@ -1265,8 +1277,8 @@ proptest! {
     ) {
         let options = EvalOptions { mode: Mode::Crisp, ..options };
         let net = compile(&program);
-        let simple = &program.simple[0].1;
-        let block = net.instances[0].blocks[0];
+        let (r, simple) = &program.simple[0];
+        let block = net.instances[0].blocks[*r];
         // The choice between the held values and the fresh ones: the one
         // chain without atoms (no other rule binds).
         let chain = net
@@ -1291,7 +1303,15 @@ proptest! {
                 .position(|i| i.key == "pa")
                 .map_or(0.0, |i| frame.inputs[i]);
             let (k, pick) = simple.oracle(&frame.rows, &maxes, pa, options);
-            let kept = prev.as_ref().is_some_and(|held| {
+            // Whether the rule `pb -> r0` above it (if any) holds.
+            let pb = net
+                .inputs
+                .iter()
+                .position(|i| i.key == "pb")
+                .map_or(0.0, |i| frame.inputs[i]);
+            let above = *r == 1 && pb == 1.0;
+            // Under the held values: K, and H = C | age < D.
+            let held = prev.as_ref().map(|held| {
                 let held: Vec<Option<Val>> = held.iter().map(|&(v, _)| Some(v)).collect();
                 let (k, h) = simple.held(&frame.rows, &held, pa, options);
                 // `age < D`, one IEEE subtraction; D under the held values.
@@ -1305,9 +1325,16 @@ proptest! {
                     };
                     frame.time - start < d
                 });
-                k || h || young
+                (k, h || young)
             });
-            let chosen = kept || k == 1.0;
+            // §5: committed while H holds under the held values, whatever
+            // the rules above say; else after the rules above, kept while
+            // K or (for `or_while`/`min_time`) H holds under them.
+            let committed = simple.commit && held.is_some_and(|(_, h)| h);
+            let kept = committed
+                || (!above
+                    && held.is_some_and(|(k, h)| k || (h && !simple.commit)));
+            let chosen = kept || (!above && k == 1.0);
             let ctx = || format!(
                 "tick {tick}: kept {kept}, fresh {k} at {pick:?}, held {prev:?}, rows {:?}\n{}",
                 frame.rows, program.text
