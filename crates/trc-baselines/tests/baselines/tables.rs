@@ -69,8 +69,9 @@ impl<'a> Choices<'a> {
 const SIDES: [&[&str]; 2] = [&["l", "r"], &["l", "m", "r"]];
 /// The texts of `name` fields; the programs compare with the first three.
 const TEXTS: [&str; 4] = ["bob", "amy", "zed", "kim"];
-/// Numbers of numeric fields, literals and `px`: few, so that rows tie.
-const NUMBERS: [f64; 6] = [0.0, 0.5, 1.0, 2.0, -1.0, 0.25];
+/// Numbers of numeric fields, literals and `px`: few, so that rows tie;
+/// −0 (equal to 0, another sign), and one whose sums overflow (faults).
+const NUMBERS: [f64; 8] = [0.0, 0.5, 1.0, 2.0, -1.0, 0.25, -0.0, 1e308];
 const TABLE_NAMES: [&str; 3] = ["ta", "tb", "tc"];
 
 #[derive(Debug, Clone, Copy, PartialEq)]
