@@ -14,9 +14,14 @@
 //! computed here directly, for rules in a simple form (one or two binding
 //! atoms, then tests that bind nothing): their condition is the maximum
 //! over the combinations of slots, their variables the first maximising
-//! combination's values, and with `or_while` (crisp) a held binding is
-//! kept while the condition or the hold holds under it. And on crisp
-//! frames, fuzzy mode gives crisp mode's bits.
+//! combination's values, a `sub` they call with an enumerated variable
+//! enables the instance of its value (crisp); and (crisp, §5.3) with
+//! `or_while`, `commit_while` and `min_time` a held binding is kept while
+//! the condition or the hold holds under it. And on crisp frames, fuzzy
+//! mode gives crisp mode's bits.
+//!
+//! The fast engines are set up for table programs that keep no state
+//! only, until they take tables: see [`FAST_ENGINES_TAKE_TABLES`].
 //!
 //! The generators draw from a stream of random numbers (0 is always the
 //! simplest choice), so that shrinking a failure simplifies its program.
