@@ -360,7 +360,7 @@ impl Scope<'_> {
     fn actions(&mut self, ch: &mut Choices, rule: &str, calls: bool) -> String {
         let sides = self.bound(|k| matches!(k, Kind::Side(_)));
         loop {
-            let got = match ch.pick(10) {
+            let got = match ch.pick(11) {
                 0 => Some(rule.to_string()),
                 1 | 2 => Some(format!("{rule}({})", self.number(ch))),
                 3 if !sides.is_empty() => {
@@ -377,11 +377,18 @@ impl Scope<'_> {
                     self.number(ch)
                 )),
                 6 if self.stateful => Some(format!("[{rule}({}): 0.3, stop]", self.number(ch))),
-                7 if calls && !sides.is_empty() => {
-                    Some(format!("sub({})", self.vars[ch.of(&sides)].name))
+                7 | 8 if calls && !sides.is_empty() => {
+                    let s = ch.of(&sides);
+                    // `sub3` reads its parameter in a table atom: only
+                    // `l | r` fits every enumerated field.
+                    Some(if self.vars[s].kind == Kind::Side(0) && !ch.one_in(4) {
+                        format!("sub3({})", self.vars[s].name)
+                    } else {
+                        format!("sub({})", self.vars[s].name)
+                    })
                 }
-                8 if calls => Some("sub2".to_string()),
-                9 => Some(format!("{rule}, go({})", self.number(ch))),
+                9 if calls => Some("sub2".to_string()),
+                10 => Some(format!("{rule}, go({})", self.number(ch))),
                 _ => None,
             };
             if let Some(got) = got {
@@ -867,6 +874,38 @@ fn program_from(raw: &[u32], degrees: bool, held: bool) -> Program {
     };
     text.push_str(&format!(
         "seq sub(s) {{\n    near(s) -> push(s);\n    pb{hold} -> go(px);\n    true -> wait(s);\n}}\n"
+    ));
+    // A sequence whose parameter (a value of `l | r`) is a literal in a
+    // table atom of its instance, beside a variable that atom binds.
+    let side = tables.iter().enumerate().find_map(|(t, def)| {
+        let f = def.fields.iter().position(|k| matches!(k, Kind::Side(_)))?;
+        Some((t, f))
+    });
+    let sub3 = match side {
+        Some((t, f)) => {
+            let args: Vec<String> = tables[t]
+                .fields
+                .iter()
+                .enumerate()
+                .map(|(g, k)| match (g == f, k) {
+                    (true, _) => "s".to_string(),
+                    (false, Kind::Num) => format!("D{g}"),
+                    (false, _) => "_".to_string(),
+                })
+                .collect();
+            let number = (0..args.len())
+                .find(|&g| args[g].starts_with('D'))
+                .map_or("1".to_string(), |g| format!("D{g}"));
+            format!(
+                "    {}({}) -> push3(s, {number});\n",
+                TABLE_NAMES[t],
+                args.join(", ")
+            )
+        }
+        None => String::new(),
+    };
+    text.push_str(&format!(
+        "seq sub3(s) {{\n{sub3}    true -> wait3(s);\n}}\n"
     ));
     text.push_str("seq sub2 {\n");
     for r in 0..ch.pick(3) {
