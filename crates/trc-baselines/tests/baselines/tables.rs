@@ -7,7 +7,8 @@
 //! percepts under `&`, `|` and `not`; actions with bound numbers and
 //! arithmetic on them, channels selected by enumerated variables, memory
 //! writes, persistence that holds bindings, calls of sub-sequences (one per
-//! value of an enumerated variable). On random frames with 0 to `max` rows
+//! value of an enumerated variable, which may be a literal in a table atom
+//! there; one for a numeric or `name` variable, stateless). On random frames with 0 to `max` rows
 //! per table (ties and repeated rows, crisp and fuzzy percepts) and random
 //! time steps, every engine is compared with the reference tick by tick
 //! and bit for bit. The reference is also checked against §6 and §5.3
@@ -359,8 +360,10 @@ impl Scope<'_> {
     /// actions), memory writes, a timed sequence, sub-sequence calls.
     fn actions(&mut self, ch: &mut Choices, rule: &str, calls: bool) -> String {
         let sides = self.bound(|k| matches!(k, Kind::Side(_)));
+        let nums = self.bound(|k| k == Kind::Num);
+        let names = self.bound(|k| k == Kind::Name);
         loop {
-            let got = match ch.pick(11) {
+            let got = match ch.pick(13) {
                 0 => Some(rule.to_string()),
                 1 | 2 => Some(format!("{rule}({})", self.number(ch))),
                 3 if !sides.is_empty() => {
@@ -389,6 +392,14 @@ impl Scope<'_> {
                 }
                 9 if calls => Some("sub2".to_string()),
                 10 => Some(format!("{rule}, go({})", self.number(ch))),
+                // A numeric or `name` variable passed to a stateless
+                // sequence: one instance, reading the caller's value.
+                11 if calls && !nums.is_empty() => {
+                    Some(format!("subd({})", self.vars[ch.of(&nums)].name))
+                }
+                12 if calls && !names.is_empty() => {
+                    Some(format!("subw({})", self.vars[ch.of(&names)].name))
+                }
                 _ => None,
             };
             if let Some(got) = got {
@@ -906,6 +917,28 @@ fn program_from(raw: &[u32], degrees: bool, held: bool) -> Program {
     };
     text.push_str(&format!(
         "seq sub3(s) {{\n{sub3}    true -> wait3(s);\n}}\n"
+    ));
+    // Stateless sequences of a numeric and a `name` parameter, which a
+    // table atom reads as a value its field must equal.
+    let atom_with = |kind: Kind, param: &str| {
+        tables.iter().enumerate().find_map(|(t, def)| {
+            let f = def.fields.iter().position(|&k| k == kind)?;
+            let args: Vec<&str> = (0..def.fields.len())
+                .map(|g| if g == f { param } else { "_" })
+                .collect();
+            Some(format!("{}({})", TABLE_NAMES[t], args.join(", ")))
+        })
+    };
+    let hit = |kind, param, action: &str| {
+        atom_with(kind, param).map_or(String::new(), |a| format!("    {a} -> {action};\n"))
+    };
+    text.push_str(&format!(
+        "seq subd(v) {{\n    px > v -> pushd(v * 2);\n{}    true -> idled(v + px);\n}}\n",
+        hit(Kind::Num, "v", "hitd(v)")
+    ));
+    text.push_str(&format!(
+        "seq subw(w) {{\n    w == bob & pa -> namew;\n{}    w != amy -> otherw;\n    true -> idlew;\n}}\n",
+        hit(Kind::Name, "w", "hitw")
     ));
     text.push_str("seq sub2 {\n");
     for r in 0..ch.pick(3) {
