@@ -14,3 +14,4 @@ mod jit_arith;
 mod no_alloc;
 mod state;
 mod table_engines;
+mod tables;
