@@ -594,7 +594,7 @@ impl<'n> Engine<'n> for JitEngine<'n> {
 /// The JIT's action outputs grouped by block, and what is computed from
 /// them outside the generated code: the crisp walk's blend (over the blocks
 /// it fired, each with activation exactly 1) with the reference's
-/// per-channel [`settle`](crate::eval::settle), and the faults of either
+/// per-channel [`settle`], and the faults of either
 /// mode in action-output order.
 #[derive(Debug, Clone)]
 pub(crate) struct Actions {
