@@ -42,7 +42,9 @@
 //! two gates, and the set-up passes (closure, depth, cones, sharing) follow
 //! `reads` where they followed `Node::operands`. Held bindings, gated
 //! outputs and instances enabled by a run-time argument go through `carry`,
-//! as §5's state does. One path each, so a netlist without tables takes
+//! as §5's state does (the JIT reading the state in place, and ending
+//! `or_while`/`min_time` registers in its code: `carry`). One path each,
+//! so a netlist without tables takes
 //! exactly the code it took before (the tape's extra operations are arms of
 //! a match per run, never reached).
 

@@ -11,6 +11,15 @@
 //! engines are equal on the state by construction; only step 1, the gates
 //! reading the state as leaves, is each engine's own.
 //!
+//! One exception, for speed: state of `or_while` and `min_time` alone
+//! ([`Persist::is_plain`]), whose end of tick is step 7 alone. The fast
+//! engines run it as [`Persist::update_plain`] (the same
+//! `end_register`, without the loops over what is not there), and the
+//! JIT's crisp table and fuzzy code compile it (`fast/jit.rs`,
+//! `Emit::end_register`, the same step operation for operation), checked
+//! against the reference slot by slot by `plain_registers_are_the_reference`
+//! in `trc-baselines`' `state.rs`.
+//!
 //! Public (but hidden) so that `trc-baselines`' interpreter carries the
 //! same state with the same code, which keeps its benchmark about walking a
 //! tree against running compiled code.

@@ -13,6 +13,22 @@
 //! reference cuts them), `Age` and `MemValue` numbers (uncut; an age is NaN
 //! outside a stretch, which every numeric gate handles).
 //!
+//! The chain engine reads them from [`Carry::frame`], the tick's frame with
+//! the state's values appended. The JIT reads them in place
+//! ([`StateReads`]): its code loads each from the state's slots (whose
+//! address the engine hands it each tick) and computes an age as `now −
+//! start` itself, so the frame is passed as it is. When the state is
+//! `or_while` and `min_time` alone (no timed sequence, discrete output,
+//! memory write, held binding, rechained block or gate for the tape:
+//! `plain`), steps 2 to 7 are step 7 alone, each register from its block's
+//! activation: the crisp table's index and fuzzy code, which compute every
+//! block's activation, end the registers in the generated code
+//! ([`StateReads::registers`]), so such a tick is the code alone; the crisp
+//! walk ends them in [`Persist::update_plain`]. The shared `Persist`
+//! otherwise (≈ 7 ns for two registers on bar_grab, measured under `perf`:
+//! with the frame's copy, most of the fixed cost of a stateful tick that
+//! the in-code path removed; `docs/performance.md`, "State").
+//!
 //! The few gates steps 2 to 7 read besides activations (step durations,
 //! discrete outputs' and memory writes' values) run on a tape of their own
 //! ([`Batched`]), empty (and skipped) when they are all literals. When an

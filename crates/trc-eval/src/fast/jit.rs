@@ -74,7 +74,12 @@
 //! Out::len` (a fault at most once per computed action value), and in
 //! fuzzy mode `state[j]` for `j < instances + 3 · channels` (in place of
 //! `active`). [`Jit::run`] hands it buffers of those lengths and
-//! asserts the inputs'. Crisp code calls itself as deep as sub-sequences
+//! asserts the inputs'. Code of a stateful netlist (`carry`'s
+//! [`StateReads`]) also reads the state's slots, and writes the four of
+//! each `or_while`/`min_time` register it ends, through the address in
+//! `out`'s last word, which the engine writes before every run of such
+//! code ([`Jit::hand`], [`Index::hand`]) after asserting there are as many
+//! slots as the code reads or writes. Crisp code calls itself as deep as sub-sequences
 //! nest, at most [`MAX_DEPTH`] frames; code whose deepest path of frames,
 //! as compiled (plus [`LIBM_STACK`] where it calls `libm`), exceeds
 //! [`STACK_BUDGET`] is not used, and stack probes make
