@@ -144,9 +144,9 @@ fn native_min_time_fuzzy(x: &[f64], time: f64, s: &mut Timers) -> [f64; 3] {
 fn bar_grab_table() {
     println!("\n### bar_grab.tr with `min_time` on two rules\n");
     println!(
-        "| mode | native fn (min_time) | engine | plain bar_grab | with min_time | min_time / plain | min_time / native | chain (min_time) | interp (plain) | interp (min_time) |"
+        "| mode | native fn (plain) | native fn (min_time) | native min_time / plain | engine | plain bar_grab | with min_time | min_time / plain | min_time / native | chain (min_time) | interp (plain) | interp (min_time) |"
     );
-    println!("| --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
+    println!("| --- | ---: | ---: | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
     let plain_file = trc_syntax::parse(support::BAR_GRAB).expect("parses");
     let plain_program = resolve::resolve(&plain_file, None).expect("resolves");
     let plain = trc_lower::lower::lower(&plain_program, support::BAR_GRAB).expect("lowers");
@@ -190,6 +190,14 @@ fn bar_grab_table() {
         let mut run_native = |i: usize| {
             black_box(native(frame(i), time(i), &mut timers));
         };
+        // The same logic without the timers: what the state costs when it
+        // is written by hand, beside what it costs the netlist.
+        let mut run_native_plain = |i: usize| {
+            black_box(match mode {
+                Mode::Crisp => support::native_crisp(frame(i), options.cut),
+                Mode::Fuzzy => support::native_fuzzy_min(frame(i)),
+            });
+        };
         let mut run_timed = |i: usize| {
             fast.step(frame(i), time(i), &mut state);
             black_box(fast.commands());
@@ -217,6 +225,7 @@ fn bar_grab_table() {
             black_box(interp_timed.commands());
         };
         let ns = measure_all(&mut [
+            &mut run_native_plain,
             &mut run_native,
             &mut run_plain,
             &mut run_timed,
@@ -224,11 +233,13 @@ fn bar_grab_table() {
             &mut run_interp_plain,
             &mut run_interp_timed,
         ]);
-        let (native, plain_ns, timed_ns, chain_ns, ip, it) =
-            (ns[0], ns[1], ns[2], ns[3], ns[4], ns[5]);
+        let (native_plain, native, plain_ns, timed_ns, chain_ns, ip, it) =
+            (ns[0], ns[1], ns[2], ns[3], ns[4], ns[5], ns[6]);
         println!(
-            "| {mode:?} | {} | {plan} | {} | {} | {:.2}× | {:.1}× | {} | {} | {} |",
+            "| {mode:?} | {} | {} | {:.2}× | {plan} | {} | {} | {:.2}× | {:.1}× | {} | {} | {} |",
+            fmt_ns(native_plain),
             fmt_ns(native),
+            native / native_plain,
             fmt_ns(plain_ns),
             fmt_ns(timed_ns),
             timed_ns / plain_ns,
