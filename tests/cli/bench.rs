@@ -115,3 +115,41 @@ fn zero_ticks_and_bad_engine_are_usage_errors() {
     let out = trc(&["bench", "programs/bar_grab.tr", "--engine", "jit"], "");
     assert_eq!(out.code, 2, "{}", out.stderr);
 }
+
+/// `--dt` spaces the ticks in time, so that a program with `min_time`
+/// (CONTRACT-2 §5) is timed with its timers running out and restarting,
+/// on every engine that carries the state; a `dt` that is not a positive
+/// number of seconds is bad usage, as for `trc eval`.
+#[test]
+fn dt_spaces_the_ticks_for_timers() {
+    for engine in ["netlist", "interp", "naive"] {
+        let out = trc(
+            &[
+                "bench",
+                "programs/bar_grab_min_time.tr",
+                "--ticks",
+                "200",
+                "--dt",
+                "0.05",
+                "--engine",
+                engine,
+                "--json",
+            ],
+            "",
+        );
+        assert_eq!(out.code, 0, "{engine}: {}", out.stderr);
+        assert!(out.stdout.contains("\"ns_per_tick\""), "{}", out.stdout);
+    }
+    for dt in ["0", "-1", "nan", "inf"] {
+        let out = trc(
+            &["bench", "programs/bar_grab.tr", &format!("--dt={dt}")],
+            "",
+        );
+        assert_eq!(out.code, 2, "--dt {dt}: {}", out.stderr);
+        assert!(
+            out.stderr.contains("not a positive number of seconds"),
+            "{}",
+            out.stderr
+        );
+    }
+}

@@ -423,4 +423,8 @@ pub struct BenchArgs {
     /// The entry sequence (default: the one marked `main`, else the only one).
     #[arg(long, value_name = "NAME")]
     pub entry: Option<String>,
+    /// Seconds between ticks: tick N (from 0, the warm-up first) is at N × dt,
+    /// so that `min_time` timers and timed steps run out and restart as in a run.
+    #[arg(long, value_name = "SECONDS", default_value_t = 0.1, value_parser = positive_seconds)]
+    pub dt: f64,
 }

@@ -56,10 +56,10 @@ pub fn run(args: &BenchArgs) -> CmdResult {
             let mut e = trc_eval::engine(&netlist, options);
             let mut state = State::new(&netlist);
             engine = Some(e.name());
-            // `now` reads 0 on every tick, for every engine (the baselines'
-            // `eval` too), so that engines are timed on the same work.
-            time(args.ticks, &ring, width, |f| {
-                e.step(f, 0.0, &mut state);
+            // Every engine reads the same times (tick N at N × dt), so that
+            // they are timed on the same work, timers running out included.
+            time(args.ticks, args.dt, &ring, width, |f, t| {
+                e.step(f, t, &mut state);
                 e.commands()[..].first().copied().unwrap_or(0.0) + e.goal()
             })
         }
@@ -68,14 +68,14 @@ pub fn run(args: &BenchArgs) -> CmdResult {
                 .map_err(|e| Failure::message(format!("error: {e}")))?;
             if engine == Engine::Interp {
                 let mut e = Interpreter::new(&tree, options);
-                time(args.ticks, &ring, width, |f| {
-                    e.eval(f);
+                time(args.ticks, args.dt, &ring, width, |f, t| {
+                    e.eval_at(f, t);
                     e.commands().first().copied().unwrap_or(0.0)
                 })
             } else {
                 let mut e = NaiveCircuit::new(&tree, options);
-                time(args.ticks, &ring, width, |f| {
-                    e.eval(f);
+                time(args.ticks, args.dt, &ring, width, |f, t| {
+                    e.eval_at(f, t);
                     e.commands().first().copied().unwrap_or(0.0)
                 })
             }
@@ -88,17 +88,26 @@ pub fn run(args: &BenchArgs) -> CmdResult {
     Ok(ExitCode::SUCCESS)
 }
 
-/// Nanoseconds for `ticks` calls of `tick` over the frame ring.
-fn time(ticks: u64, ring: &[f64], width: usize, mut tick: impl FnMut(&[f64]) -> f64) -> f64 {
+/// Nanoseconds for `ticks` calls of `tick` over the frame ring, tick `i`
+/// (counted from the warm-up's first) at `i × dt` seconds.
+fn time(
+    ticks: u64,
+    dt: f64,
+    ring: &[f64],
+    width: usize,
+    mut tick: impl FnMut(&[f64], f64) -> f64,
+) -> f64 {
     let count = ring.len() / width.max(1);
     let frame = |i: u64| &ring[(i as usize % count.max(1)) * width..][..width];
-    // A short warm-up, so the first timed tick does not pay for cold caches.
-    for i in 0..ticks.min(1000) {
-        black_box(tick(frame(i)));
+    // A short warm-up, so the first timed tick does not pay for cold caches;
+    // the timed ticks go on from its time, which never runs backwards.
+    let warm = ticks.min(1000);
+    for i in 0..warm {
+        black_box(tick(frame(i), i as f64 * dt));
     }
     let start = Instant::now();
-    for i in 0..ticks {
-        black_box(tick(black_box(frame(i))));
+    for i in warm..warm + ticks {
+        black_box(tick(black_box(frame(i)), black_box(i as f64 * dt)));
     }
     start.elapsed().as_nanos() as f64
 }
