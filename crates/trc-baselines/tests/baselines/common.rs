@@ -491,3 +491,60 @@ pub fn frame(rng: &mut Rng, netlist: &trc_ir::Netlist) -> (Vec<f64>, naive::Fram
     }
     (values, map)
 }
+
+/// Whether `engine`'s tick just stepped gave `reference`'s bits: every
+/// block's activation, the commands, the goal, the faults (output and
+/// value) and the memory of its state against `want`'s. `Err` says what
+/// differs first, for the caller to add its context to.
+pub fn same_tick(
+    netlist: &trc_ir::Netlist,
+    engine: &dyn trc_eval::Engine,
+    state: &trc_eval::State,
+    reference: &dyn trc_eval::Engine,
+    want: &trc_eval::State,
+) -> Result<(), String> {
+    for b in 0..netlist.blocks.len() as u32 {
+        let (got, exp) = (engine.activation(b), reference.activation(b));
+        if got.to_bits() != exp.to_bits() {
+            return Err(format!(
+                "block {b}: activation {got:?}, the reference's {exp:?}"
+            ));
+        }
+    }
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    if bits(engine.commands()) != bits(reference.commands()) {
+        return Err(format!(
+            "commands {:?}, the reference's {:?}",
+            engine.commands(),
+            reference.commands()
+        ));
+    }
+    if engine.goal().to_bits() != reference.goal().to_bits() {
+        return Err(format!(
+            "goal {:?}, the reference's {:?}",
+            engine.goal(),
+            reference.goal()
+        ));
+    }
+    let faults = |e: &dyn trc_eval::Engine| {
+        e.faults()
+            .iter()
+            .map(|f| (f.output, f.value.to_bits()))
+            .collect::<Vec<_>>()
+    };
+    if faults(engine) != faults(reference) {
+        return Err(format!(
+            "faults {:?}, the reference's {:?}",
+            faults(engine),
+            faults(reference)
+        ));
+    }
+    if bits(state.memory()) != bits(want.memory()) {
+        return Err(format!(
+            "memory {:?}, the reference's {:?}",
+            state.memory(),
+            want.memory()
+        ));
+    }
+    Ok(())
+}

@@ -335,24 +335,9 @@ proptest! {
             for (e, state) in engines.iter_mut().zip(&mut states) {
                 e.step(&inputs, time, state);
                 let ctx = || format!("{} at tick {tick} ({options:?})\n{text}", e.name());
-                for b in 0..netlist.blocks.len() as u32 {
-                    prop_assert_eq!(
-                        e.activation(b).to_bits(),
-                        reference.activation(b).to_bits(),
-                        "block {}: {}", b, ctx()
-                    );
+                if let Err(why) = crate::common::same_tick(&netlist, &**e, state, &reference, &want_state) {
+                    prop_assert!(false, "{}: {}", why, ctx());
                 }
-                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                prop_assert_eq!(bits(e.commands()), bits(reference.commands()), "{}", ctx());
-                prop_assert_eq!(e.goal().to_bits(), reference.goal().to_bits(), "{}", ctx());
-                let faults = |e: &dyn Engine| {
-                    e.faults()
-                        .iter()
-                        .map(|f| (f.output, f.value.to_bits()))
-                        .collect::<Vec<_>>()
-                };
-                prop_assert_eq!(faults(&**e), faults(&reference), "{}", ctx());
-                prop_assert_eq!(bits(state.memory()), bits(want_state.memory()), "{}", ctx());
             }
         }
     }
@@ -451,16 +436,9 @@ proptest! {
             for (e, state) in engines.iter_mut().zip(&mut states) {
                 e.step(&inputs, time, state);
                 let ctx = || format!("{} at tick {tick} ({options:?})\n{text}", e.name());
-                for b in 0..netlist.blocks.len() as u32 {
-                    prop_assert_eq!(
-                        e.activation(b).to_bits(),
-                        reference.activation(b).to_bits(),
-                        "block {}: {}", b, ctx()
-                    );
+                if let Err(why) = crate::common::same_tick(&netlist, &**e, state, &reference, &want_state) {
+                    prop_assert!(false, "{}: {}", why, ctx());
                 }
-                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                prop_assert_eq!(bits(e.commands()), bits(reference.commands()), "{}", ctx());
-                prop_assert_eq!(e.goal().to_bits(), reference.goal().to_bits(), "{}", ctx());
                 for r in 0..netlist.registers.len() as u32 {
                     let (p, age) = trc_eval::state::held_and_age(state, r, time);
                     let (want_p, want_age) = trc_eval::state::held_and_age(&want_state, r, time);
