@@ -1069,6 +1069,79 @@ main seq fetch {
     );
 }
 
+/// CONTRACT-2 §5, "Instances": a call whose numeric or `name` run-time
+/// arguments differ from the previous tick's is a new instance, whose state
+/// starts afresh. `approach(d)` holds its rule for 1 s with `min_time`, and
+/// fires a discrete `beep` when the rule starts: while the argument stays,
+/// the hold keeps `move`; when it changes, the new instance holds nothing
+/// (`wait`), and when it is chosen again, it beeps again as a rule that
+/// starts does.
+#[test]
+fn a_changed_run_time_argument_is_a_new_instance() {
+    let text = "\
+table see(thing: bottle | can, dist) max 4;
+action beep discrete;
+
+seq approach(d) {
+    close min_time 1 -> move(d), beep;
+    true             -> wait;
+}
+
+main seq s {
+    see(_, D) -> approach(D);
+    true      -> wait;
+}
+";
+    let net = compile(text);
+    let commands = |frames: &[&str], options: EvalOptions| -> Vec<Vec<(String, f64)>> {
+        eval(&net, options, frames)
+            .into_iter()
+            .map(|(_, c)| c)
+            .collect()
+    };
+    for options in [crisp(), fuzzy(TNorm::Min), fuzzy(TNorm::Product)] {
+        // The same distance: the hold keeps `move` after `close` goes.
+        let kept = commands(
+            &[
+                r#"{"close":1,"see":[["can",0.25]]}"#,
+                r#"{"close":0,"see":[["can",0.25]]}"#,
+                r#"{"close":0,"see":[["bottle",0.25]]}"#,
+            ],
+            options,
+        );
+        assert_eq!(
+            kept,
+            vec![
+                pairs(&[("move", 0.25), ("beep", 1.0)]),
+                pairs(&[("move", 0.25)]),
+                pairs(&[("move", 0.25)]),
+            ],
+            "{options:?}"
+        );
+        // A new distance: a new instance, which holds nothing; chosen again
+        // under it, the rule starts (and beeps) again.
+        let changed = commands(
+            &[
+                r#"{"close":1,"see":[["can",0.25]]}"#,
+                r#"{"close":0,"see":[["can",0.5]]}"#,
+                r#"{"close":1,"see":[["can",0.5]]}"#,
+                r#"{"close":1,"see":[["can",0.75]]}"#,
+            ],
+            options,
+        );
+        assert_eq!(
+            changed,
+            vec![
+                pairs(&[("move", 0.25), ("beep", 1.0)]),
+                pairs(&[("wait", 1.0)]),
+                pairs(&[("move", 0.5), ("beep", 1.0)]),
+                pairs(&[("move", 0.75), ("beep", 1.0)]),
+            ],
+            "{options:?}"
+        );
+    }
+}
+
 /// `FETCH` by hand for one binding: `approach(I, D)` replaced by a call
 /// with literals, so that its parameters are constants, and `who == spare`
 /// (a name parameter compares only when bound at run time) by its truth.

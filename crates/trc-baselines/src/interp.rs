@@ -159,6 +159,11 @@ impl<'n> Tree<'n> {
                     .into(),
             );
         }
+        // Tables (CONTRACT-2 §6), and with them the registers reset when a
+        // run-time argument changes, are the netlist's engines' alone.
+        if netlist.has_tables() {
+            return Err("the interpreter does not read tables".into());
+        }
         let channels: HashMap<&str, u32> = netlist
             .channels
             .iter()
@@ -859,7 +864,8 @@ impl Carried {
     fn update(&mut self, netlist: &Netlist, time: f64, act: &[f64]) {
         let none = |_| f64::NAN;
         let act = |b: u32| act[b as usize];
-        self.persist.select(netlist, time, &self.state, none, act);
+        self.persist
+            .select(netlist, time, &mut self.state, none, act);
         self.persist
             .update(netlist, time, &mut self.state, none, act);
     }

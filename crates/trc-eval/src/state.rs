@@ -51,6 +51,9 @@ pub struct Persist {
     discrete: Vec<u32>,
     /// Where the held bindings (CONTRACT-2 §6) start in the state's slots.
     held: usize,
+    /// The registers of instances called with numeric or `name` run-time
+    /// arguments, each with its `fresh` gate ([`Register::fresh`]).
+    fresh: Vec<(u32, NodeId)>,
 }
 
 impl Persist {
@@ -82,21 +85,37 @@ impl Persist {
                 .filter(|&i| netlist.actions[i as usize].discrete.is_some())
                 .collect(),
             held: held_at(netlist),
+            fresh: (0..registers as u32)
+                .filter_map(|r| Some((r, netlist.registers[r as usize].fresh?)))
+                .collect(),
         }
     }
 
     /// Steps 2 and 3: each register's step this tick, and which discrete
     /// outputs fire. `value` reads a gate of this tick, `act` a block's
     /// activation.
+    ///
+    /// First, a register whose instance's run-time arguments changed this
+    /// tick (its `fresh` gate is 1) is reset, as an inactive instance's is
+    /// (CONTRACT-2 §5, "Instances"): the instance is a new one. Its rule's
+    /// `p` was already read as 0 by the gates (`Held ∧ ¬fresh`); the reset
+    /// makes steps 2 to 7 (steps, discrete calls, writes, the stretch's
+    /// start) see it so too.
     #[inline]
     pub fn select(
         &mut self,
         net: &Netlist,
         time: f64,
-        state: &State,
+        state: &mut State,
         value: impl Fn(NodeId) -> f64,
         act: impl Fn(BlockId) -> f64,
     ) {
+        for &(r, f) in &self.fresh {
+            if value(f) >= 0.5 {
+                let at = REGISTER_SLOTS * r as usize;
+                reset_register(&mut state.slots_mut()[at..at + REGISTER_SLOTS]);
+            }
+        }
         let slots = state.slots();
         // Only a timed sequence's steps and starts are read before the
         // update (by its outputs and writes); a register without one stays
@@ -233,6 +252,7 @@ impl Persist {
             && self.discrete.is_empty()
             && net.writes.is_empty()
             && net.tables.held.is_empty()
+            && self.fresh.is_empty()
     }
 
     /// [`Self::select`] then [`Self::update`] when [`Self::is_plain`]: the
@@ -269,6 +289,15 @@ fn end_register(s: &mut [f64], a: f64, started: bool, step: u32, time: f64) {
         s[STEP_START] = f64::NAN;
     }
     s[P] = a;
+}
+
+/// A register as an inactive instance leaves it: `p` 0, no stretch, step 0.
+#[inline]
+fn reset_register(s: &mut [f64]) {
+    s[P] = 0.0;
+    s[START] = f64::NAN;
+    s[STEP] = 0.0;
+    s[STEP_START] = f64::NAN;
 }
 
 /// Each action output's slot for its previous value: discrete ones after

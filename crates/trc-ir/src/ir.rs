@@ -28,7 +28,10 @@ pub const FORMAT: &str = "trc-netlist";
 /// Version 4 adds CONTRACT-2 §5's state: registers, memory, memory writes,
 /// the gates that read them, and timed and discrete action outputs.
 /// Version 5 adds CONTRACT-2 §6's tables: their slots' inputs, row chains
-/// and selectors ([`Tables`], [`Node::Chain`], [`Node::Select`]).
+/// and selectors ([`Tables`], [`Node::Chain`], [`Node::Select`]); a
+/// register's optional `fresh` gate ([`Register::fresh`]) came later in
+/// version 5, absent from every netlist that does not need it, so files
+/// written before it still read.
 pub const VERSION: u32 = 5;
 
 /// Index of a register in [`Netlist::registers`].
@@ -296,6 +299,14 @@ pub struct Register {
     /// without a sequence.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub steps: Vec<Option<NodeId>>,
+    /// CONTRACT-2 §5 with §6: in an instance called with numeric or `name`
+    /// run-time arguments, a truth gate (0 or 1) that is 1 on a tick whose
+    /// arguments differ from those of the last tick that chose the calling
+    /// rule. The instance is then a new one: the register starts the tick
+    /// as an inactive instance's (its `p` read as `Held ∧ ¬fresh`, and
+    /// steps 2 to 7 run on it reset). `None` elsewhere.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fresh: Option<NodeId>,
 }
 
 /// A `mem` declaration: a register that lasts for the whole run.
@@ -1209,6 +1220,12 @@ impl Netlist {
                 .any(Option::is_none)
             {
                 Some("only the last step may go without a duration".into())
+            } else if r.fresh.is_some_and(|f| {
+                self.nodes
+                    .get(f as usize)
+                    .is_none_or(|g| g.kind() != NodeKind::Truth)
+            }) {
+                Some("its `fresh` is not a truth gate".into())
             } else {
                 None
             };

@@ -168,6 +168,11 @@ struct Frame<'a> {
     /// The conditions of `commit_while` rules with tables, lowered with the
     /// commits: rule index, K, and the environment with their bindings.
     early: Vec<(usize, NodeId, Rc<Env<'a>>)>,
+    /// CONTRACT-2 §5 with §6: the gate that is 1 when the numeric or `name`
+    /// run-time arguments of this instance (or of one calling it) changed
+    /// since the tick that last chose the calling rule; its registers'
+    /// `fresh` ([`Register::fresh`]).
+    fresh: Option<NodeId>,
 }
 
 struct Builder<'a> {
@@ -197,6 +202,8 @@ struct Builder<'a> {
     /// Whether the program declares any table: without one, no rule has
     /// variables and none is analysed for them.
     has_tables: bool,
+    /// The `fresh` gate of the instance being lowered (see [`Frame`]).
+    fresh: Option<NodeId>,
     zero: NodeId,
     one: NodeId,
 }
@@ -258,6 +265,7 @@ pub fn lower(program: &Program<'_>, text: &str) -> Result<Netlist, Vec<Diagnosti
             .items
             .iter()
             .any(|i| matches!(i, Item::Table(_))),
+        fresh: None,
         zero: 0,
         one: 0,
     };
@@ -585,6 +593,7 @@ impl<'a> Builder<'a> {
         let entry = self.program.entry;
         let mut stack = vec![self.new_frame(entry, Env::default(), None, entry.name.name.clone())];
         while let Some(frame) = stack.last_mut() {
+            self.fresh = frame.fresh;
             if frame.next_rule == 0 {
                 let (seq, env) = (frame.seq, Rc::clone(&frame.env));
                 let mut enable = frame.enable;
@@ -613,7 +622,7 @@ impl<'a> Builder<'a> {
                     } else {
                         self.hold(p, &env, r)?
                     };
-                    let held = self.mk(Node::Held(r));
+                    let held = self.held(r);
                     let c = self.mk(Node::And(held, h));
                     let not_c = self.mk(Node::Not(c));
                     enable = self.mk(Node::And(enable, not_c));
@@ -675,7 +684,7 @@ impl<'a> Builder<'a> {
                 _ if held => k,
                 (Some(p), Some(r), None) => {
                     let h = self.hold(p, &env, r)?;
-                    let held = self.mk(Node::Held(r));
+                    let held = self.held(r);
                     let kept = self.mk(Node::And(held, h));
                     self.mk(Node::Or(k, kept))
                 }
@@ -714,7 +723,42 @@ impl<'a> Builder<'a> {
             // first call is expanded first.
             let mut frames = Vec::with_capacity(calls.len());
             let mut seen: HashMap<&str, usize> = HashMap::new();
+            let mut caller_register = register;
             for (seq, (args, vars, when), action) in calls {
+                // CONTRACT-2 §5, "Instances": a call whose numeric or `name`
+                // run-time arguments differ from the previous tick's is a
+                // new instance. The calling rule holds each argument's value
+                // of the last tick that chose it (a held value of its
+                // register, made for this if it has none), and the callee's
+                // registers are `fresh` when one differs (or when the
+                // caller's own instance is).
+                let fresh = if !vars.is_empty() && self.state_within(seq).is_some() {
+                    let r = match caller_register {
+                        Some(r) => r,
+                        None => {
+                            let r = self.register();
+                            self.registers[r as usize].block = block;
+                            self.blocks[block as usize].register = Some(r);
+                            caller_register = Some(r);
+                            r
+                        }
+                    };
+                    let mut changed = self.fresh;
+                    for (_, v) in &vars {
+                        let value = self.gate(v.num);
+                        let k = self.tables.held.len() as u32;
+                        self.tables.held.push(HeldValue { register: r, value });
+                        let before = self.push(Node::Bound(k));
+                        let differs = self.mk(Node::Compare(value, Compare::Ne, before));
+                        changed = Some(match changed {
+                            Some(c) => self.mk(Node::Or(c, differs)),
+                            None => differs,
+                        });
+                    }
+                    changed
+                } else {
+                    self.fresh
+                };
                 let count = seen.entry(seq.name.name.as_str()).or_insert(0);
                 *count += 1;
                 let segment = if *count == 1 {
@@ -739,10 +783,11 @@ impl<'a> Builder<'a> {
                     Some(g) => self.mk(Node::And(activate, g)),
                     None => activate,
                 };
-                frames.push((seq, child_env, block, segment, enable));
+                frames.push((seq, child_env, block, segment, enable, fresh));
             }
-            for (seq, env, block, stem, enable) in frames.into_iter().rev() {
-                let f = self.new_frame(seq, env, Some((block, enable)), stem);
+            for (seq, env, block, stem, enable, fresh) in frames.into_iter().rev() {
+                let mut f = self.new_frame(seq, env, Some((block, enable)), stem);
+                f.fresh = fresh;
                 stack.push(f);
             }
         }
@@ -777,6 +822,7 @@ impl<'a> Builder<'a> {
             first_enable: enable,
             commits: Vec::new(),
             early: Vec::new(),
+            fresh: self.fresh,
         }
     }
 
@@ -785,8 +831,25 @@ impl<'a> Builder<'a> {
         self.registers.push(Register {
             block: 0,
             steps: Vec::new(),
+            fresh: self.fresh,
         });
         (self.registers.len() - 1) as RegisterId
+    }
+
+    /// Register `r`'s `p` as the rule's gates read it: `Held(r)`, or in an
+    /// instance whose run-time arguments may change `Held(r) ∧ ¬fresh`, 0 on
+    /// the tick they change (a new instance, CONTRACT-2 §5). `fresh` is 0 or
+    /// 1, and `T(p, 1)` is `p` for `min` and the product; for Łukasiewicz
+    /// it is `max(0, p + 1 − 1)`, which every engine computes alike.
+    fn held(&mut self, r: RegisterId) -> NodeId {
+        let held = self.mk(Node::Held(r));
+        match self.registers[r as usize].fresh {
+            Some(f) => {
+                let stays = self.mk(Node::Not(f));
+                self.mk(Node::And(held, stays))
+            }
+            None => held,
+        }
     }
 
     /// `H = S(C, [age < D])` of a rule's persistence, a missing part false.

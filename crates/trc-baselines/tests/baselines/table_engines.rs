@@ -117,6 +117,27 @@ const PROGRAMS: &[(&str, &str)] = &[
          seq go(V) { V > 0.5 -> move(V); a -> move(-V); true -> stop; }
          seq approach(M, E) { M == a -> move(E); true -> turn; }",
     ),
+    (
+        "numeric and name run-time arguments of sub-sequences that keep state: a new instance \
+         when they change",
+        "table t(x) max 3;
+         table bar(id: name, d) max 2;
+         action move(speed: -1..1);
+         action grab(x) discrete;
+         mem n = 0;
+         main seq s {
+             t(X) & X > -0.5 -> go(X);
+             bar(N, D) & D > 0 min_time 0.2 -> approach(N, D);
+             true -> nil;
+         }
+         seq go(V) {
+             V > 0.5 min_time 0.3 -> move(V);
+             a or_while b -> move(-V);
+             c -> [(turn, set(n, V)): V + 0.2, stop];
+             true -> stop;
+         }
+         seq approach(M, E) { M == a commit_while b -> move(E); true -> turn, grab(E); }",
+    ),
 ];
 
 /// Table rules spread over 300 rules, past the JIT's crisp groups (64
@@ -302,6 +323,14 @@ fn the_programs_cover_chains_selectors_gates_and_held_bindings() {
     assert!(netlist(7).instances.len() > 2);
     assert!(!netlist(7).tables.held.is_empty());
     assert!(netlist(8).instances.len() == 3);
+    assert!(
+        netlist(9)
+            .registers
+            .iter()
+            .filter(|r| r.fresh.is_some())
+            .count()
+            >= 4
+    );
 }
 
 proptest! {

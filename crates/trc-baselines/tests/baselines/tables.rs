@@ -934,12 +934,20 @@ fn program_from(raw: &[u32], degrees: bool, held: bool) -> Program {
     let hit = |kind, param, action: &str| {
         atom_with(kind, param).map_or(String::new(), |a| format!("    {a} -> {action};\n"))
     };
+    // In a stateful program the two keep state of their own, so that a
+    // changed argument makes a new instance (CONTRACT-2 §5, registers with
+    // a `fresh` gate).
+    let (keep_d, keep_w) = if stateful {
+        (" min_time 0.3", " or_while pb")
+    } else {
+        ("", "")
+    };
     text.push_str(&format!(
-        "seq subd(v) {{\n    px > v -> pushd(v * 2);\n{}    true -> idled(v + px);\n}}\n",
+        "seq subd(v) {{\n    px > v{keep_d} -> pushd(v * 2);\n{}    true -> idled(v + px);\n}}\n",
         hit(Kind::Num, "v", "hitd(v)")
     ));
     text.push_str(&format!(
-        "seq subw(w) {{\n    w == bob & pa -> namew;\n{}    w != amy -> otherw;\n    true -> idlew;\n}}\n",
+        "seq subw(w) {{\n    w == bob & pa{keep_w} -> namew;\n{}    w != amy -> otherw;\n    true -> idlew;\n}}\n",
         hit(Kind::Name, "w", "hitw")
     ));
     text.push_str("seq sub2 {\n");

@@ -526,7 +526,7 @@ pub(super) fn split(netlist: &Netlist, options: &EvalOptions) -> Option<Option<(
     let mut roots: Vec<u32> = netlist
         .registers
         .iter()
-        .flat_map(|r| r.steps.iter().flatten().copied())
+        .flat_map(|r| r.steps.iter().flatten().copied().chain(r.fresh))
         .chain(netlist.writes.iter().filter_map(|w| node_of(w.value)))
         .chain(
             netlist

@@ -256,7 +256,7 @@ impl<'a> Builder<'a> {
         }
         let k_held = self.cond(&rule.cond, &held_env, 0)?;
         let h_held = self.hold(p, &held_env, r)?;
-        let p_node = self.mk(Node::Held(r));
+        let p_node = self.held(r);
         let either = self.mk(Node::Or(k_held, h_held));
         let kept = self.mk(Node::And(p_node, either));
         let choice = self.tables.chains.len() as ChainId;
@@ -724,36 +724,9 @@ impl<'a> Builder<'a> {
                 continue;
             };
             let FieldType::Enum(_) = v.ty else {
-                if let Some(stateful) = self.state_within(seq) {
-                    return Err(self.with_context(
-                        Diagnostic::error(format!(
-                            "variable `{}` is passed to sequence `{}`, which keeps state: a \
-                             run-time argument that is {} is not supported there yet",
-                            id.name,
-                            action.name.name,
-                            if matches!(v.ty, FieldType::Name) {
-                                "free text"
-                            } else {
-                                "a number"
-                            }
-                        ))
-                        .with_code("E0148")
-                        .with_primary(id.span.clone(), "a run-time value")
-                        .with_secondary(v.at.clone(), "bound here")
-                        .with_secondary(stateful, "keeps state")
-                        .with_note(
-                            "CONTRACT-2 §5: a call whose run-time arguments differ from the \
-                             previous tick's is a new instance, whose state starts afresh; \
-                             trc makes that instance per value only for enumerated variables",
-                        )
-                        .with_help(
-                            "pass an enumerated variable, or keep the state (persistence, \
-                             timed sequences, discrete actions, memory writes) in the calling \
-                             rule",
-                        ),
-                        env,
-                    ));
-                }
+                // A call of a sequence that keeps state is a new instance
+                // whenever these values change (CONTRACT-2 §5): its
+                // registers' `fresh` gate, made where the call is expanded.
                 let name = seq.params[i].name.as_str();
                 for (args, vars, _) in &mut out {
                     args.push(super::Bound {
@@ -806,7 +779,7 @@ impl<'a> Builder<'a> {
 impl<'a> Builder<'a> {
     /// The first rule that keeps state (see [`super::keeps_state`]) in
     /// `seq` or a sequence it calls, directly or not.
-    fn state_within(&self, seq: &'a SeqDef) -> Option<Span> {
+    pub(super) fn state_within(&self, seq: &'a SeqDef) -> Option<Span> {
         let mut seen: Vec<&str> = vec![seq.name.name.as_str()];
         let mut stack = vec![seq];
         while let Some(s) = stack.pop() {
