@@ -26,7 +26,7 @@ use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
 use serde_json::{Value, json};
 use trc_baselines::frames::SplitMix;
 
-use crate::util::root;
+use crate::util::{code_lines, printed_line, root};
 
 const PROGRAM: &str = "programs/tower_builder.tr";
 const GOAL_RULE: &str = "build_tower.1";
@@ -423,26 +423,11 @@ fn the_blocks_world_applies_legal_actions_only() {
 /// program's header print what the docs say.
 #[test]
 fn the_language_docs_show_the_tower_builder_as_shipped() {
-    let docs = std::fs::read_to_string(root().join("docs/language.md")).unwrap();
-    let section = &docs[docs
-        .find("### Worked example: a tower builder")
-        .expect("the section")..];
-    let blocks: Vec<&str> = section.split("```\n").skip(1).step_by(2).take(2).collect();
-    let code = |text: &str| -> Vec<String> {
-        text.lines()
-            .map(str::trim_end)
-            .filter(|l| !l.is_empty() && !l.trim_start().starts_with("//"))
-            .map(String::from)
-            .collect()
-    };
+    let (section, blocks) = crate::util::worked_example("a tower builder");
     let shipped = std::fs::read_to_string(root().join(PROGRAM)).unwrap();
-    assert_eq!(code(blocks[0]), code(&shipped));
-    let printed = section
-        .split("prints `")
-        .nth(1)
-        .and_then(|s| s.split('`').next())
-        .expect("the printed line");
-    for text in [blocks[1], &shipped] {
+    assert_eq!(code_lines(&blocks[0]), code_lines(&shipped));
+    let printed = printed_line(&section);
+    for text in [&blocks[1], &shipped] {
         let frame = text.split("echo '").nth(1).expect("an echo");
         let frame = frame.split('\'').next().unwrap();
         let out = crate::util::trc(&["eval", PROGRAM], &format!("{frame}\n"));

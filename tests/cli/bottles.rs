@@ -288,27 +288,15 @@ fn without_commit_while_the_search_takes_over_when_the_bottle_is_lost() {
 /// comments), and its `echo … | trc eval` example prints what it says.
 #[test]
 fn the_language_docs_show_the_bottle_collector_as_shipped() {
-    let docs = std::fs::read_to_string(root().join("docs/language.md")).unwrap();
-    let section = &docs[docs
-        .find("### Worked example: a bottle collector")
-        .expect("the section")..];
-    let blocks: Vec<&str> = section.split("```\n").skip(1).step_by(2).take(2).collect();
-    let code = |text: &str| -> Vec<String> {
-        text.lines()
-            .map(str::trim_end)
-            .filter(|l| !l.is_empty() && !l.trim_start().starts_with("///"))
-            .map(String::from)
-            .collect()
-    };
+    let (section, blocks) = crate::util::worked_example("a bottle collector");
     let shipped = std::fs::read_to_string(root().join(PROGRAM)).unwrap();
-    assert_eq!(code(blocks[0]), code(&shipped));
+    assert_eq!(
+        crate::util::code_lines(&blocks[0]),
+        crate::util::code_lines(&shipped)
+    );
     let frame = blocks[1].split('\'').nth(1).expect("a frame in quotes");
     let out = crate::util::trc(&["eval", PROGRAM], &format!("{frame}\n"));
     assert_eq!(out.code, 0, "{}", out.stderr);
-    let printed = section
-        .split("prints `")
-        .nth(1)
-        .and_then(|s| s.split('`').next())
-        .expect("the printed line");
+    let printed = crate::util::printed_line(&section);
     assert_eq!(out.stdout.trim_end(), printed);
 }

@@ -441,6 +441,7 @@ fn table_counterexamples_are_frames_the_circuit_confirms() {
             "table see(thing: a | b, d) max 2;\n\
              main seq s {\n    see(T, D) & D < 1 -> go(T);\n    x -> rest;\n}\n",
             "see = [",
+            "",
         ),
         // A `name` field compared with a text, and one compared with
         // nothing the program names.
@@ -450,6 +451,7 @@ fn table_counterexamples_are_frames_the_circuit_confirms() {
              main seq s {\n    bar(I, D) & I == gold -> fetch(D);\n    \
              bar(I, D) & I != gold & D < 0.5 -> skip;\n    not bar(_, _) -> search;\n}\n",
             "bar = [[\"other1\", ",
+            "",
         ),
         // Two tables, negation as failure and an enumerated literal.
         (
@@ -459,9 +461,21 @@ fn table_counterexamples_are_frames_the_circuit_confirms() {
              main seq s {\n    holding(B) & not on(_, c) -> put(B);\n    \
              on(X, floor) & not on(_, X) -> pick(X);\n}\n",
             "on = [",
+            "",
+        ),
+        // Only the tables the sequence's case reads are written: `s1`'s
+        // case reads `a` (and `p`), not `s2`'s `b`.
+        (
+            "two",
+            "table a(x) max 1;\ntable b(y) max 1;\n\
+             main seq s {\n    p -> s1;\n    true -> s2;\n}\n\
+             seq s1 {\n    a(X) & X > 1 -> go;\n}\n\
+             seq s2 {\n    b(Y) & Y > 1 -> stop;\n    true -> idle;\n}\n",
+            "a = [",
+            "b = ",
         ),
     ];
-    for (name, source, rows) in programs {
+    for (name, source, rows, unread) in programs {
         let path = dir.join(format!("{name}.tr"));
         std::fs::write(&path, source).unwrap();
         let path = path.display().to_string();
@@ -474,12 +488,34 @@ fn table_counterexamples_are_frames_the_circuit_confirms() {
             .unwrap_or_else(|| panic!("{name}: a counterexample: {}", out.stderr));
         let when = when.lines().next().unwrap();
         assert!(when.contains(rows), "{name}: the table's rows: {when}");
-        let frame = frame_json(when);
+        assert!(
+            unread.is_empty() || !when.contains(unread),
+            "{name}: a table the case does not read: {when}"
+        );
+        // A frame gives every table; a table the case does not read is
+        // not printed (as an input it does not read is not), and empty.
+        let mut frame = frame_json(when);
+        for table in source.split("table ").skip(1) {
+            let name = table.split('(').next().unwrap();
+            if !when.contains(&format!("{name} = ")) {
+                frame.insert_str(frame.len() - 1, &format!(", {name:?}: []"));
+            }
+        }
         let eval = trc(&["eval", &path], &format!("{frame}\n"));
         assert_eq!(eval.code, 0, "{name}: {frame}: {}", eval.stderr);
+        // No rule of the sequence the finding names is active (rule ids
+        // end in `SEQ.N`; its callers' may be).
+        let seq = out.stderr.split("sequence `").nth(1).unwrap();
+        let seq = seq.split('`').next().unwrap();
+        let line: serde_json::Value = serde_json::from_str(eval.stdout.trim()).unwrap();
+        let active = line["active"].as_object().expect("activations");
         assert!(
-            eval.stdout.contains("\"active\":{}"),
-            "{name}: {frame} fires a rule: {}",
+            active.keys().all(|id| !id
+                .rsplit('/')
+                .next()
+                .unwrap()
+                .starts_with(&format!("{seq}."))),
+            "{name}: {frame} fires a rule of `{seq}`: {}",
             eval.stdout
         );
     }

@@ -68,6 +68,14 @@ fn eval(net: &Netlist, options: EvalOptions, frames: &[&str]) -> Vec<Tick> {
         .collect()
 }
 
+/// [`eval`]'s commands alone, tick by tick.
+fn commands(net: &Netlist, options: EvalOptions, frames: &[&str]) -> Vec<Vec<(String, f64)>> {
+    eval(net, options, frames)
+        .into_iter()
+        .map(|(_, commands)| commands)
+        .collect()
+}
+
 fn pairs(p: &[(&str, f64)]) -> Vec<(String, f64)> {
     p.iter().map(|(k, v)| (k.to_string(), *v)).collect()
 }
@@ -277,11 +285,7 @@ main seq s {
     ];
     // Crisp inputs: fuzzy mode gives the same ticks, whatever the T-norm.
     for options in [crisp(), fuzzy(TNorm::Min), fuzzy(TNorm::Product)] {
-        let got: Vec<_> = eval(&net, options, &frames)
-            .into_iter()
-            .map(|(_, commands)| commands)
-            .collect();
-        assert_eq!(got, want, "{options:?}");
+        assert_eq!(commands(&net, options, &frames), want, "{options:?}");
     }
 }
 
@@ -574,7 +578,7 @@ main seq s {
 }
 ";
     let net = compile(text);
-    let got: Vec<_> = eval(
+    let got = commands(
         &net,
         crisp(),
         &[
@@ -586,10 +590,7 @@ main seq s {
             r#"{"see":[["bottle",0.2]],"alarm":1}"#,
             r#"{"see":[["bottle",0.2]],"alarm":0}"#,
         ],
-    )
-    .into_iter()
-    .map(|(_, commands)| commands)
-    .collect();
+    );
     assert_eq!(
         got,
         vec![
@@ -1042,7 +1043,7 @@ main seq fetch {
 }
 ";
     let net = compile(text);
-    let got: Vec<_> = eval(
+    let got = commands(
         &net,
         crisp(),
         &[
@@ -1054,10 +1055,7 @@ main seq fetch {
             // Released: the fresh row's value.
             r#"{"bar":[["b",0.25]],"hold":0}"#,
         ],
-    )
-    .into_iter()
-    .map(|(_, commands)| commands)
-    .collect();
+    );
     assert_eq!(
         got,
         vec![
@@ -1093,21 +1091,16 @@ main seq s {
 }
 ";
     let net = compile(text);
-    let commands = |frames: &[&str], options: EvalOptions| -> Vec<Vec<(String, f64)>> {
-        eval(&net, options, frames)
-            .into_iter()
-            .map(|(_, c)| c)
-            .collect()
-    };
     for options in [crisp(), fuzzy(TNorm::Min), fuzzy(TNorm::Product)] {
         // The same distance: the hold keeps `move` after `close` goes.
         let kept = commands(
+            &net,
+            options,
             &[
                 r#"{"close":1,"see":[["can",0.25]]}"#,
                 r#"{"close":0,"see":[["can",0.25]]}"#,
                 r#"{"close":0,"see":[["bottle",0.25]]}"#,
             ],
-            options,
         );
         assert_eq!(
             kept,
@@ -1121,13 +1114,14 @@ main seq s {
         // A new distance: a new instance, which holds nothing; chosen again
         // under it, the rule starts (and beeps) again.
         let changed = commands(
+            &net,
+            options,
             &[
                 r#"{"close":1,"see":[["can",0.25]]}"#,
                 r#"{"close":0,"see":[["can",0.5]]}"#,
                 r#"{"close":1,"see":[["can",0.5]]}"#,
                 r#"{"close":1,"see":[["can",0.75]]}"#,
             ],
-            options,
         );
         assert_eq!(
             changed,

@@ -57,3 +57,36 @@ pub fn temp_dir(name: &str) -> PathBuf {
     std::fs::create_dir_all(&dir).expect("temp dir");
     dir
 }
+
+/// A worked example of `docs/language.md`: the text of the section headed
+/// `### Worked example: NAME` (from the heading on), and its first two code
+/// blocks (the program, then the example that runs it).
+pub fn worked_example(name: &str) -> (String, [String; 2]) {
+    let docs = std::fs::read_to_string(root().join("docs/language.md")).unwrap();
+    let heading = format!("### Worked example: {name}");
+    let section = &docs[docs.find(&heading).expect("the section")..];
+    let blocks: Vec<&str> = section.split("```\n").skip(1).step_by(2).take(2).collect();
+    (
+        section.to_string(),
+        [blocks[0].to_string(), blocks[1].to_string()],
+    )
+}
+
+/// A program's lines as the docs show it: without trailing blanks, empty
+/// lines or comment lines.
+pub fn code_lines(text: &str) -> Vec<String> {
+    text.lines()
+        .map(str::trim_end)
+        .filter(|l| !l.is_empty() && !l.trim_start().starts_with("//"))
+        .map(String::from)
+        .collect()
+}
+
+/// The line a worked example's section says its example `prints `…``.
+pub fn printed_line(section: &str) -> &str {
+    section
+        .split("prints `")
+        .nth(1)
+        .and_then(|s| s.split('`').next())
+        .expect("the printed line")
+}

@@ -94,23 +94,21 @@ impl TableId {
     }
 }
 
-const DISTANCE_WHAT: &str = "from the bot's centre";
-const BEARING_WHAT: &str = "clockwise from the heading";
+/// The fields both tables share, in their order.
+const DISTANCE: FieldInfo = FieldInfo {
+    name: "distance",
+    kind: FieldKind::Number,
+    unit: "m",
+    what: "from the bot's centre",
+};
+const BEARING: FieldInfo = FieldInfo {
+    name: "bearing",
+    kind: FieldKind::Number,
+    unit: "rad",
+    what: "clockwise from the heading",
+};
 
-const OBSTACLE_FIELDS: [FieldInfo; 2] = [
-    FieldInfo {
-        name: "distance",
-        kind: FieldKind::Number,
-        unit: "m",
-        what: DISTANCE_WHAT,
-    },
-    FieldInfo {
-        name: "bearing",
-        kind: FieldKind::Number,
-        unit: "rad",
-        what: BEARING_WHAT,
-    },
-];
+const OBSTACLE_FIELDS: [FieldInfo; 2] = [DISTANCE, BEARING];
 
 const BAR_FIELDS: [FieldInfo; 3] = [
     FieldInfo {
@@ -119,18 +117,8 @@ const BAR_FIELDS: [FieldInfo; 3] = [
         unit: "",
         what: "the bar's name in the world file",
     },
-    FieldInfo {
-        name: "distance",
-        kind: FieldKind::Number,
-        unit: "m",
-        what: DISTANCE_WHAT,
-    },
-    FieldInfo {
-        name: "bearing",
-        kind: FieldKind::Number,
-        unit: "rad",
-        what: BEARING_WHAT,
-    },
+    DISTANCE,
+    BEARING,
 ];
 
 /// Every table, in the order `trc percepts` lists them.

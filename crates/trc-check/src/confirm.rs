@@ -209,10 +209,12 @@ pub fn no_condition_holds(
     let mut slot_input = vec![false; netlist.inputs.len()];
     let mut tables = Vec::new();
     for (t, table) in netlist.tables.tables.iter().enumerate() {
-        for &i in table.present.iter().chain(&table.values) {
+        let slots = || table.present.iter().chain(&table.values);
+        for &i in slots() {
             slot_input[i as usize] = true;
         }
-        if all.iter().any(|&i| slot_input[i as usize]) && !tables.contains(&(t as u32)) {
+        // `all` is sorted: the inputs the conditions read.
+        if slots().any(|i| all.binary_search(i).is_ok()) {
             tables.push(t as u32);
         }
     }

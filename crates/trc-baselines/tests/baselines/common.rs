@@ -548,3 +548,25 @@ pub fn same_tick(
     }
     Ok(())
 }
+
+/// Any mode, T-norm, blend and cut (1 or 0.5), for the property tests.
+pub fn any_options() -> impl proptest::strategy::Strategy<Value = trc_eval::EvalOptions> {
+    use proptest::prelude::*;
+    use trc_eval::{Blend, EvalOptions, Mode, TNorm};
+    (
+        prop_oneof![Just(Mode::Crisp), Just(Mode::Fuzzy)],
+        prop_oneof![
+            Just(TNorm::Min),
+            Just(TNorm::Product),
+            Just(TNorm::Lukasiewicz)
+        ],
+        prop_oneof![Just(Blend::Sum), Just(Blend::Average), Just(Blend::Max)],
+        prop_oneof![Just(1.0), Just(0.5)],
+    )
+        .prop_map(|(mode, tnorm, blend, cut)| EvalOptions {
+            mode,
+            tnorm,
+            blend,
+            cut,
+        })
+}

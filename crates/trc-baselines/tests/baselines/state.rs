@@ -6,6 +6,8 @@
 //! memory over random frame sequences with random time steps.
 
 use proptest::prelude::*;
+
+use crate::common::any_options;
 use trc_baselines::interp::{Interpreter, NaiveCircuit, Tree};
 use trc_eval::{
     Blend, ChainEngine, Engine, EvalOptions, Evaluator, JitEngine, Mode, State, TNorm, engine,
@@ -280,25 +282,6 @@ fn ticks(netlist: &trc_ir::Netlist, frames: &[([f64; 3], f64, f64)]) -> Vec<(Vec
             (inputs, time)
         })
         .collect()
-}
-
-fn any_options() -> impl Strategy<Value = EvalOptions> {
-    (
-        prop_oneof![Just(Mode::Crisp), Just(Mode::Fuzzy)],
-        prop_oneof![
-            Just(TNorm::Min),
-            Just(TNorm::Product),
-            Just(TNorm::Lukasiewicz)
-        ],
-        prop_oneof![Just(Blend::Sum), Just(Blend::Average), Just(Blend::Max)],
-        prop_oneof![Just(1.0), Just(0.5)],
-    )
-        .prop_map(|(mode, tnorm, blend, cut)| EvalOptions {
-            mode,
-            tnorm,
-            blend,
-            cut,
-        })
 }
 
 proptest! {

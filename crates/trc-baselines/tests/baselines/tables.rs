@@ -30,9 +30,9 @@
 //! simplest choice), so that shrinking a failure simplifies its program.
 
 use proptest::prelude::*;
-use trc_eval::{
-    Blend, ChainEngine, Engine, EvalOptions, Evaluator, JitEngine, Mode, State, TNorm, engine,
-};
+
+use crate::common::any_options;
+use trc_eval::{ChainEngine, Engine, EvalOptions, Evaluator, JitEngine, Mode, State, engine};
 use trc_ir::{Cell, InputKind, NameCodes, Netlist, Node};
 
 /// Cases per property; `PROPTEST_CASES` overrides (for a long local run).
@@ -1058,25 +1058,6 @@ fn ticks(net: &Netlist, tables: &[TableDef], raw: &[u32], crisp: bool) -> Vec<Ti
 
 fn any_ticks() -> impl Strategy<Value = Vec<u32>> {
     prop::collection::vec(any::<u32>(), 0..4000)
-}
-
-fn any_options() -> impl Strategy<Value = EvalOptions> {
-    (
-        prop_oneof![Just(Mode::Crisp), Just(Mode::Fuzzy)],
-        prop_oneof![
-            Just(TNorm::Min),
-            Just(TNorm::Product),
-            Just(TNorm::Lukasiewicz)
-        ],
-        prop_oneof![Just(Blend::Sum), Just(Blend::Average), Just(Blend::Max)],
-        prop_oneof![Just(1.0), Just(0.5)],
-    )
-        .prop_map(|(mode, tnorm, blend, cut)| EvalOptions {
-            mode,
-            tnorm,
-            blend,
-            cut,
-        })
 }
 
 fn compile(program: &Program) -> Netlist {
