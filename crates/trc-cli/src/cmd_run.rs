@@ -134,9 +134,9 @@ impl<S> Progress<S> {
         self.next_look = ticks + PROGRESS_EVERY;
         if self.bar.is_none() && self.started.elapsed() >= PROGRESS_AFTER {
             let bar = ProgressBar::new(self.total);
-            if let Ok(style) =
-                ProgressStyle::with_template("{bar:40} {pos}/{len} ticks, {per_sec}, eta {eta}")
-            {
+            if let Ok(style) = ProgressStyle::with_template(
+                "{bar:40} {human_pos}/{human_len} ticks, {per_sec:0}, eta {eta}",
+            ) {
                 bar.set_style(style);
             }
             self.bar = Some(bar);
