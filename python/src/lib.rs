@@ -16,13 +16,13 @@ use std::sync::{Arc, Mutex};
 
 use numpy::{PyArray1, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::create_exception;
-use pyo3::exceptions::{PyException, PyFileNotFoundError, PyOSError, PyValueError};
+use pyo3::exceptions::{PyException, PyFileNotFoundError, PyOSError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyList, PyMapping, PyString};
 use serde_json::Value;
 use trc_diagnostics::{Diagnostic, offset_of};
 use trc_eval::{Blend, Engine, EvalOptions, Mode, State, TNorm};
-use trc_ir::{FieldKind, InputKind, NameCodes, Netlist};
+use trc_ir::{FieldKind, Input, InputKind, NameCodes, Netlist};
 
 create_exception!(trc, TrcError, PyException, "Base class of trc's errors.");
 create_exception!(
@@ -58,6 +58,32 @@ fn rendered(name: &str, text: &str, diagnostics: &[Diagnostic]) -> String {
 
 fn compile_error(name: &str, text: &str, diagnostics: &[Diagnostic]) -> PyErr {
     CompileError::new_err(rendered(name, text, diagnostics))
+}
+
+/// E0303 for `input`, missing from a step's `percepts`: as `trc eval`
+/// says it, naming the key given that is most likely it misspelt.
+fn missing_percept(netlist: &Netlist, percepts: &Bound<'_, PyAny>, input: &Input) -> PyErr {
+    let missing = Diagnostic::error(format!("percept `{}` is missing from this step", input.key))
+        .with_code("E0303");
+    let given: Vec<String> = percepts
+        .call_method0("keys")
+        .and_then(|keys| keys.try_iter()?.map(|k| k?.extract::<String>()).collect())
+        .unwrap_or_default();
+    let unread = trc_ir::rows::unread_keys(netlist, given.iter().map(String::as_str));
+    if let Some(typo) = trc_diagnostics::nearest_names(&input.key, unread).first() {
+        return input_error(missing.with_help(format!(
+            "this step gives `{typo}`, which the program does not read: did you mean `{}`?",
+            input.key
+        )));
+    }
+    let wanted = match input.kind {
+        InputKind::Truth => "a truth value in [0, 1]",
+        InputKind::Number => "a number",
+    };
+    input_error(missing.with_help(format!(
+        "every step must give every percept the program reads (`inputs`); add \"{}\": {wanted}",
+        input.key
+    )))
 }
 
 /// An input error, rendered like the CLI's frame errors but with no source
@@ -464,6 +490,16 @@ impl Controller {
         percepts: &Bound<'py, PyAny>,
         time: Option<f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
+        if percepts.cast::<PyMapping>().is_err() && !percepts.hasattr("keys")? {
+            let kind = percepts
+                .get_type()
+                .name()
+                .map_or_else(|_| "this".into(), |n| n.to_string());
+            return Err(PyTypeError::new_err(format!(
+                "step takes a mapping from percept names to values (a dict), not {kind}; \
+                 for values in `inputs` order use step_array"
+            )));
+        }
         let mut inner = self.lock()?;
         let netlist = Arc::clone(inner.live.borrow_owner());
         // Tables given as rows: their slots are filled here, not by key.
@@ -509,21 +545,7 @@ impl Controller {
             let value = match percepts.get_item(input.key.as_str()) {
                 Ok(v) => v,
                 Err(e) if e.is_instance_of::<pyo3::exceptions::PyKeyError>(py) => {
-                    let wanted = match input.kind {
-                        InputKind::Truth => "a truth value in [0, 1]",
-                        InputKind::Number => "a number",
-                    };
-                    return Err(input_error(
-                        Diagnostic::error(format!(
-                            "percept `{}` is missing from this step",
-                            input.key
-                        ))
-                        .with_code("E0303")
-                        .with_help(format!(
-                            "every step must give every percept the program reads (`inputs`); add \"{}\": {wanted}",
-                            input.key
-                        )),
-                    ));
+                    return Err(missing_percept(&netlist, percepts, input));
                 }
                 Err(e) => return Err(e),
             };

@@ -74,6 +74,21 @@ def test_a_missing_percept_names_it():
     assert "add \"x\": a number" in str(e.value)
 
 
+def test_a_misspelt_percept_is_named_with_what_was_given():
+    ctl = trc.compile_source(PROG).controller()
+    with pytest.raises(trc.InputError, match=r"percept `p` is missing") as e:
+        ctl.step({"P": 1.0, "x": 2.0})
+    assert "this step gives `P`, which the program does not read: did you mean `p`?" in str(
+        e.value
+    )
+
+
+def test_step_takes_a_mapping_and_says_so():
+    ctl = trc.compile_source(PROG).controller()
+    with pytest.raises(TypeError, match="mapping .* not list; for values in `inputs` order use step_array"):
+        ctl.step([1.0, 2.0])
+
+
 @pytest.mark.parametrize(
     "frame, problem",
     [

@@ -95,8 +95,53 @@ def test_the_action_mapping_must_fit_the_space():
     prog = trc.compile_source(TWO)
     with pytest.raises(trc.TrcError, match="3 actions, but 2"):
         Policy(prog, spaces().Discrete(3), ["p", "q"], ["a", "b"])
-    with pytest.raises(trc.TrcError, match="1 dimensions, but 2"):
+    with pytest.raises(trc.TrcError, match="1 dimension, but 2 channel names"):
         Policy(prog, spaces().Box(-1.0, 1.0, shape=(1,)), ["p", "q"], ["a", "b"])
+
+
+def test_a_channel_no_action_reads_is_warned_of_with_the_name_it_misspells():
+    # `push_rigth` would be dropped in silence: the policy only ever pushes left.
+    prog = trc.compile_source("main seq s { angle > 0 -> push_rigth; true -> push_left; }")
+    with pytest.warns(trc.gym.MappingWarning, match="`push_rigth`.*did you mean `push_right`"):
+        Policy(prog, spaces().Discrete(2), ["angle"], ["push_left", "push_right"])
+
+
+def test_a_misspelt_observation_field_is_named():
+    prog = trc.compile_source("main seq s { angle > 0 -> go; true -> stop; }")
+    with pytest.raises(trc.TrcError, match="`angle`; did you mean `angel`"):
+        Policy(prog, spaces().Discrete(2), ["x", "angel"], ["go", "stop"])
+
+
+def test_an_unknown_environment_is_one_line_not_a_traceback(root, tmp_path):
+    done = subprocess.run(
+        [
+            sys.executable, "-m", "trc.gym.evaluate",
+            root / "programs/gym/cartpole.tr", "--env", "Cartpole-v1", "--episodes", "1",
+        ],
+        capture_output=True, text=True, cwd=tmp_path,
+    )
+    assert done.returncode == 1
+    assert done.stderr.startswith("error: no Gymnasium environment `Cartpole-v1`"), done.stderr
+    assert "CartPole" in done.stderr and "Traceback" not in done.stderr
+
+
+def test_evaluate_prints_a_mapping_warning_as_one_line(tmp_path):
+    program = tmp_path / "typo.tr"
+    program.write_text(
+        "// gym.env: CartPole-v1\n"
+        "// gym.observation: x, x_velocity, angle, angular_velocity\n"
+        "// gym.action: push_left, push_right\n"
+        "main seq s { angle > 0 -> push_rigth; true -> push_left; }\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-m", "trc.gym.evaluate", program, "--episodes", "1"],
+        capture_output=True, text=True, cwd=tmp_path,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stderr == (
+        "warning: the program's channel `push_rigth` is not in the action mapping "
+        "(push_left, push_right), so its commands are dropped; did you mean `push_right`?\n"
+    )
 
 
 def test_reset_gives_each_episode_a_fresh_clock():

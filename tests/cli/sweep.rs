@@ -127,4 +127,24 @@ fn one_mode_and_bad_input() {
     let out = trc(&["sweep", program.to_str().unwrap(), "--starts", "2"], "");
     assert_eq!(out.code, 1, "{}", out.stderr);
     assert!(out.stderr.contains("typo.tr:2:3"), "{}", out.stderr);
+    // ... and names the world whose percepts the suggestion comes from.
+    let out = trc(
+        &[
+            "sweep",
+            program.to_str().unwrap(),
+            "--starts",
+            "2",
+            "--world",
+            "programs/worlds/obstacle.ron",
+        ],
+        "",
+    );
+    assert_eq!(out.code, 1, "{}", out.stderr);
+    assert!(
+        out.stderr
+            .contains("the world `programs/worlds/obstacle.ron` has no percept `is_grabing`")
+            && out.stderr.contains("did you mean `is_grabbing`?"),
+        "{}",
+        out.stderr
+    );
 }

@@ -47,16 +47,17 @@ pub fn run(args: &SweepArgs) -> CmdResult {
         args.cut,
         false,
     )?;
-    let (world, _) = load_world(args.world.as_deref())?;
+    let (world, world_name) = load_world(args.world.as_deref())?;
     // Bind once here, where the errors can be located in the source; the
     // runs bind again, each to its own world.
     let uses = loaded.file.take().map(|file| trc_syntax::Uses::of(&file));
     for &o in &options {
-        Runner::new(
+        Runner::new_in(
             &loaded.netlist,
             BotworldEnvironment(world.clone()),
             o,
             uses.as_ref(),
+            Some(&world_name),
         )
         .map_err(|errors| Failure::located(&loaded.name, &loaded.text, errors))?;
     }

@@ -2,7 +2,7 @@
 //! input format of `trc eval`, and of any host that drives a netlist.
 
 use serde_json::{Map, Value};
-use trc_diagnostics::Diagnostic;
+use trc_diagnostics::{Diagnostic, nearest_names};
 
 use trc_ir::{InputKind, NameCodes, Netlist, Table};
 
@@ -139,21 +139,36 @@ pub fn read_frame_with(
                 .map(|(_, v)| *v)
         });
         let Some(value) = found else {
+            let missing = Diagnostic::error(format!(
+                "percept `{}` is missing from this frame",
+                input.key
+            ))
+            .with_code("E0303");
+            // A key the program does not read, close to the missing one, is
+            // most likely it misspelt: point at it.
+            let unread = trc_ir::rows::unread_keys(netlist, frame.keys().map(String::as_str));
+            if let Some(typo) = nearest_names(&input.key, unread).first() {
+                let quoted = serde_json::to_string(typo).unwrap_or_default();
+                let span = text
+                    .find(&quoted)
+                    .map_or(0..text.len(), |at| at..at + quoted.len());
+                return Err(Box::new(
+                    missing
+                        .with_primary(span, "the program reads no percept of this name")
+                        .with_help(format!("did you mean `{}`?", input.key)),
+                ));
+            }
             return Err(Box::new(
-                Diagnostic::error(format!(
-                    "percept `{}` is missing from this frame",
-                    input.key
-                ))
-                .with_code("E0303")
-                .with_primary(0..text.len(), "in this frame")
-                .with_help(format!(
-                    "every frame must give every percept the program reads; add \"{}\": {}",
-                    input.key,
-                    match input.kind {
-                        InputKind::Truth => "a truth value in [0, 1]",
-                        InputKind::Number => "a number",
-                    }
-                )),
+                missing
+                    .with_primary(0..text.len(), "in this frame")
+                    .with_help(format!(
+                        "every frame must give every percept the program reads; add \"{}\": {}",
+                        input.key,
+                        match input.kind {
+                            InputKind::Truth => "a truth value in [0, 1]",
+                            InputKind::Number => "a number",
+                        }
+                    )),
             ));
         };
         let v = match (value, input.kind) {

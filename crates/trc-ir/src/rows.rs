@@ -31,6 +31,23 @@ impl RowsError {
     }
 }
 
+/// The keys of a host's frame (or step) that the netlist reads nowhere:
+/// neither an input, nor a table, nor `"time"`. A host names the one
+/// nearest a missing percept, since a misspelt key is the usual reason one
+/// is missing (`is_grabing` for `is_grabbing`).
+pub fn unread_keys<'k>(
+    netlist: &crate::Netlist,
+    keys: impl IntoIterator<Item = &'k str>,
+) -> Vec<&'k str> {
+    keys.into_iter()
+        .filter(|&k| {
+            k != "time"
+                && !netlist.inputs.iter().any(|i| i.key == k)
+                && !netlist.tables.tables.iter().any(|t| t.name == k)
+        })
+        .collect()
+}
+
 /// Fills `table`'s slots of `values` (one per netlist input) from `rows`,
 /// the frame's value for the table (`None` when the frame lacks it); slots
 /// past the last row hold no row (presence 0, fields 0). `name` fields'

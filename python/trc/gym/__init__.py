@@ -9,7 +9,11 @@ Observations become percepts by name, commands become actions:
   index. The action taken is the index whose channel has the largest command
   (the most activated action), the first one on a tie, so when no action
   channel is active at all it is action 0. A name the program has no channel
-  for is never chosen over an active one (its command counts as 0).
+  for is never chosen over an active one (its command counts as 0), which is
+  how an action the program never takes (`noop`) is named.
+- A channel of the program that no action name reads would have its commands
+  dropped: making the policy warns of it (`trc.gym.MappingWarning`), with the
+  action name it most likely misspells.
 - **action**, for a `Box` space: one channel name per dimension; the action
   is the channels' commands clipped to the space's bounds.
 
@@ -26,8 +30,10 @@ defaults `python -m trc.gym.evaluate` uses when the command line gives none.
 
 from __future__ import annotations
 
+import difflib
 import os
 import re
+import warnings
 from dataclasses import dataclass, field
 from typing import Any, Optional, Sequence, Union
 
@@ -35,7 +41,21 @@ import numpy as np
 
 import trc
 
-__all__ = ["Header", "Policy", "read_header", "load"]
+__all__ = ["Header", "MappingWarning", "Policy", "read_header", "load"]
+
+
+class MappingWarning(UserWarning):
+    """A program channel the action mapping does not read: its commands are
+    dropped (most often a misspelt name, in the program or the mapping)."""
+
+
+def _plural(n: int, word: str) -> str:
+    return f"{n} {word}" if n == 1 else f"{n} {word}s"
+
+
+def _did_you_mean(name: str, known: Sequence[str]) -> str:
+    close = difflib.get_close_matches(name, list(known), n=1, cutoff=0.75)
+    return f"; did you mean `{close[0]}`?" if close else ""
 
 _HEADER_LINE = re.compile(r"^\s*//+\s*gym\.(\w+)\s*:\s*(.*?)\s*$")
 
@@ -99,6 +119,7 @@ class Policy:
         observation: Sequence[str],
         action: Sequence[str],
         dt: float = 0.02,
+        env_id: Optional[str] = None,
     ) -> None:
         self.program = program
         self.controller = program.controller()
@@ -106,9 +127,11 @@ class Policy:
         fields = list(observation)
         missing = [p for p in program.inputs if p not in fields]
         if missing:
+            unread = [f for f in fields if f not in program.inputs]
             raise trc.TrcError(
                 "the program reads percepts the observation does not provide: "
                 + ", ".join(f"`{p}`" for p in missing)
+                + _did_you_mean(missing[0], unread)
                 + f"\n  = note: the observation's fields are {', '.join(fields)}"
             )
         # The observation field of each input, so a row is one gather.
@@ -123,20 +146,31 @@ class Policy:
         )
         unknown = [n for n in names if n not in channels]
         self.unused_actions = unknown
+        for c in channels:
+            if c not in names:
+                warnings.warn(
+                    f"the program's channel `{c}` is not in the action mapping "
+                    f"({', '.join(names)}), so its commands are dropped"
+                    + _did_you_mean(c, unknown),
+                    MappingWarning,
+                    stacklevel=3,
+                )
         kind = type(action_space).__name__
+        env = f"{env_id}'s" if env_id else "the"
         if kind == "Discrete":
             if len(names) != int(action_space.n):
                 raise trc.TrcError(
-                    f"the action space has {action_space.n} actions, but {len(names)} "
-                    f"action names were given ({', '.join(names)})"
+                    f"{env} action space has {_plural(int(action_space.n), 'action')}, but "
+                    f"{_plural(len(names), 'action name')} were given ({', '.join(names)})"
                 )
             self.discrete = True
             self._start = int(getattr(action_space, "start", 0))
         elif kind == "Box":
             if len(names) != int(np.prod(action_space.shape)):
                 raise trc.TrcError(
-                    f"the action space has {int(np.prod(action_space.shape))} dimensions, "
-                    f"but {len(names)} channel names were given ({', '.join(names)})"
+                    f"{env} action space has "
+                    f"{_plural(int(np.prod(action_space.shape)), 'dimension')}, but "
+                    f"{_plural(len(names), 'channel name')} were given ({', '.join(names)})"
                 )
             self.discrete = False
             self._low = np.asarray(action_space.low, dtype=np.float64).reshape(-1)
@@ -174,7 +208,15 @@ class Policy:
                 "`// gym.action: a, b, ...` line to the program"
             )
         dt = getattr(getattr(env, "unwrapped", env), "tau", None) or 0.02
-        return cls(program, env.action_space, observation, action, dt=float(dt))
+        spec = getattr(env, "spec", None)
+        return cls(
+            program,
+            env.action_space,
+            observation,
+            action,
+            dt=float(dt),
+            env_id=getattr(spec, "id", None),
+        )
 
     def reset(self) -> None:
         """Fresh controller state for a new episode."""

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from typing import Optional, Sequence
 
 import numpy as np
@@ -30,7 +31,12 @@ def evaluate(
     """Returns and lengths of `episodes` episodes seeded seed, seed + 1, …"""
     import gymnasium as gym
 
-    env = gym.make(env_id)
+    try:
+        env = gym.make(env_id)
+    except gym.error.Error as e:
+        # An unknown id or version: gymnasium's own message says which ids
+        # are near, in one line rather than a traceback.
+        raise ValueError(f"no Gymnasium environment `{env_id}`: {e}") from None
     try:
         policy = Policy.for_env(program, env, header, observation, action)
         returns, lengths = [], []
@@ -68,6 +74,13 @@ def plot(path: str, returns: Sequence[float], title: str, threshold: Optional[fl
     plt.close(fig)
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    # A command's warnings as the CLI prints them, not as Python source
+    # locations: trc's CompileWarning text is already `warning[T…]: …`.
+    text = str(message)
+    print(text if text.startswith("warning") else f"warning: {text}", file=sys.stderr)
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m trc.gym.evaluate",
@@ -86,6 +99,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     args = parser.parse_args(argv)
     if args.episodes < 1:
         parser.error("--episodes must be at least 1")
+    warnings.showwarning = _show_warning
     try:
         program, header = load(
             args.program, mode=args.mode, tnorm=args.tnorm, blend=args.blend, cut=args.cut
@@ -102,7 +116,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             print(f"seed {args.seed + k}: return {r:.2f}, {n} steps")
     last = args.seed + args.episodes - 1
     print(
-        f"{env_id}, {args.program} ({program.mode}), {args.episodes} episodes, "
+        f"{env_id}, {args.program} ({program.mode}), "
+        f"{args.episodes} episode{'s' if args.episodes != 1 else ''}, "
         f"seeds {args.seed}..{last}"
     )
     print(f"return: {np.mean(returns):.1f} ± {np.std(returns):.1f} (mean ± std)")
