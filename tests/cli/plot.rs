@@ -167,7 +167,56 @@ fn an_unwritable_output_is_exit_1_and_leaves_the_old_file() {
         "",
     );
     assert_eq!(out.code, 1);
-    assert!(out.stderr.contains("cannot write"), "{}", out.stderr);
+    assert!(
+        out.stderr.contains("cannot write")
+            && out.stderr.contains("there is no directory")
+            && !out.stderr.contains(".trc.tmp"),
+        "{}",
+        out.stderr
+    );
+    // `trc run --plot` says so before the run, not after it.
+    let out = trc(
+        &[
+            "run",
+            "programs/bar_grab.tr",
+            "--plot",
+            missing.to_str().unwrap(),
+        ],
+        "",
+    );
+    assert_eq!(out.code, 1);
+    assert!(
+        out.stderr.contains("there is no directory"),
+        "{}",
+        out.stderr
+    );
+    assert_eq!(out.stdout, "", "the run went ahead");
+    // A name that is neither SVG nor PNG is refused, and nothing written.
+    for (cmd, name) in [("plot", "out.pdf"), ("run", "out.jpg")] {
+        let path = dir.join(name);
+        let args: Vec<&str> = match cmd {
+            "plot" => vec![
+                "plot",
+                jsonl.to_str().unwrap(),
+                "-o",
+                path.to_str().unwrap(),
+            ],
+            _ => vec![
+                "run",
+                "programs/bar_grab.tr",
+                "--plot",
+                path.to_str().unwrap(),
+            ],
+        };
+        let out = trc(&args, "");
+        assert_eq!(out.code, 1, "{}", out.stderr);
+        assert!(
+            out.stderr.contains("a picture is SVG or PNG"),
+            "{}",
+            out.stderr
+        );
+        assert!(!path.exists(), "{name} was written");
+    }
     // A directory as output.
     let out = trc(
         &["plot", jsonl.to_str().unwrap(), "-o", dir.to_str().unwrap()],

@@ -3,7 +3,7 @@
 use crate::World;
 use crate::geometry::{bearing, disc_in_cone, graded, min_opt, wall_in_cone};
 use glam::DVec2;
-use trc_diagnostics::{nearest_names, quote_list};
+use trc_diagnostics::{nearest_names, quote_list, ranked_names};
 
 /// Whether a percept is a truth value (graded, in [0, 1]) or a number. The
 /// netlist's `InputKind` is the same pair of words for what a program reads;
@@ -286,7 +286,7 @@ impl World {
                 ));
             }
             let near = nearest_names(name, TABLE.iter().map(|row| row.0));
-            let all: Vec<&str> = TABLE.iter().map(|row| row.0).collect();
+            let all = ranked_names(name, TABLE.iter().map(|row| row.0));
             return Err(if near.is_empty() {
                 format!(
                     "Botworld has no percept `{name}`; its percepts are {}",

@@ -14,6 +14,7 @@ use crate::failure::{CmdResult, Failure};
 use crate::program::{load_world, read_text, write_output_with};
 
 pub fn run(args: &PlotArgs) -> CmdResult {
+    is_png(&args.output)?;
     let (world, _) = load_world(args.world.as_deref())?;
     let name = args.trace.display().to_string();
     let text = read_text(&args.trace)?;
@@ -22,13 +23,42 @@ pub fn run(args: &PlotArgs) -> CmdResult {
     Ok(ExitCode::SUCCESS)
 }
 
+/// Whether `out` names a PNG (`.png`) rather than an SVG (`.svg`, or no
+/// extension at all, as `/dev/stdout` has); any other extension is an
+/// error, said before a run rather than after it, since writing SVG under
+/// a `.pdf` or `.jpg` name would give a file no viewer opens as such.
+///
+/// A directory that is not there is said now too: `trc run --plot` would
+/// otherwise find out only after the whole run.
+pub fn is_png(out: &Path) -> Result<bool, Failure> {
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty())
+        && !dir.is_dir()
+    {
+        return Err(Failure::message(format!(
+            "error: cannot write `{}`: there is no directory `{}`",
+            out.display(),
+            dir.display()
+        )));
+    }
+    match out
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+    {
+        None => Ok(false),
+        Some(e) if e == "svg" => Ok(false),
+        Some(e) if e == "png" => Ok(true),
+        Some(e) => Err(Failure::message(format!(
+            "error: cannot draw `{}`: a picture is SVG or PNG, not `.{e}`\n  \
+             = help: name it `.svg` or `.png`",
+            out.display()
+        ))),
+    }
+}
+
 /// Draws `trace` in `world` to `out`: PNG when its name ends in `.png`,
 /// else SVG; written whole or not at all.
 pub fn write_picture(out: &Path, trace: &Trace, world: &World) -> Result<(), Failure> {
-    let is_png = out
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
-    let bytes = if is_png {
+    let bytes = if is_png(out)? {
         trc_plot::png(trace, world)
     } else {
         trc_plot::svg(trace, world).map(String::into_bytes)

@@ -203,7 +203,19 @@ fn write_file(
         .prefix(&prefix)
         .suffix(".trc.tmp")
         .permissions(std::fs::Permissions::from_mode(0o666))
-        .tempfile_in(dir)?;
+        .tempfile_in(dir)
+        // tempfile names its own random file in the error: say what the
+        // user can act on instead.
+        .map_err(|e| match std::fs::metadata(dir) {
+            Err(_) => std::io::Error::new(
+                e.kind(),
+                format!("there is no directory `{}`", dir.display()),
+            ),
+            Ok(_) => std::io::Error::new(
+                e.kind(),
+                format!("cannot create a file in `{}`: {}", dir.display(), e.kind()),
+            ),
+        })?;
     if let Some(meta) = &existing {
         // The replacement keeps the old file's mode exactly (the umask would
         // otherwise narrow it) and, where we may, its owner and group.

@@ -173,6 +173,16 @@ pub fn nearest_names<'a>(name: &str, known: impl IntoIterator<Item = &'a str>) -
     scored.into_iter().take(3).map(|(_, k)| k).collect()
 }
 
+/// Every known name, nearest `name` first, for a "the choices are" list
+/// when none is near enough to suggest: names containing what was typed
+/// come first (`bar_bearing` and `zone_bearing` for `bearing`), then by
+/// edit distance, ties in the given order.
+pub fn ranked_names<'a>(name: &str, known: impl IntoIterator<Item = &'a str>) -> Vec<&'a str> {
+    let mut all: Vec<&str> = known.into_iter().collect();
+    all.sort_by_cached_key(|k| (!k.contains(name), strsim::damerau_levenshtein(name, k)));
+    all
+}
+
 /// Formats names as "`a`, `b` or `c`".
 pub fn quote_list(names: &[&str]) -> String {
     let quoted: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
@@ -186,6 +196,25 @@ pub fn quote_list(names: &[&str]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ranked_names_put_what_contains_the_typed_name_first() {
+        let known = [
+            "is_grabbing",
+            "obstacle_ahead",
+            "zone_bearing",
+            "bar_bearing",
+        ];
+        assert_eq!(
+            ranked_names("bearing", known),
+            [
+                "bar_bearing",
+                "zone_bearing",
+                "is_grabbing",
+                "obstacle_ahead"
+            ]
+        );
+    }
 
     #[test]
     fn line_col_counts_from_one_in_characters() {
