@@ -102,6 +102,21 @@ fn narrow(iv: Interval) -> Option<Narrow> {
 /// How to give the function room: a plateau, fuzzy mode, or (where an edge
 /// slopes) a lower cut, with the interval that cut gives.
 fn hint(mf: Membership, cut: f64, subject: &str) -> String {
+    // Breakpoints that all coincide make a point in fuzzy mode too, and
+    // give a plateau of no width: only spreading them helps.
+    if let Membership::Tri(a, _, c) | Membership::Trap(a, _, _, c) = mf
+        && a == c
+    {
+        return format!(
+            "its breakpoints coincide, so it is true at {subject} = {a} alone in either mode: \
+             spread them (`trap({subject}, {}, {}, {}, {})`, say, with the widths {subject} \
+             needs)",
+            a - 1.0,
+            a - 0.5,
+            a + 0.5,
+            a + 1.0
+        );
+    }
     let plateau = match mf {
         Membership::Tri(a, b, c) => format!(
             "use `trap` with a plateau (`trap({subject}, {a}, {}, {}, {c})`, say)",
@@ -205,6 +220,16 @@ mod tests {
         assert_eq!(found.len(), 1, "{found:?}");
         let help = found[0].help.as_deref().unwrap_or("");
         assert!(!help.contains("--cut"), "{help}");
+        // Nor a plateau of no width, nor fuzzy mode, where it is a point
+        // too: the breakpoints must be spread.
+        assert!(
+            !help.contains("trap(x, 1, 1, 1, 1)") && !help.contains("--mode fuzzy"),
+            "{help}"
+        );
+        assert!(
+            help.contains("spread them (`trap(x, 0, 0.5, 1.5, 2)`"),
+            "{help}"
+        );
     }
 
     /// A predicate's triangle is reported once, at the first rule that
