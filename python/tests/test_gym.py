@@ -172,6 +172,58 @@ def test_each_program_solves_its_environment_over_20_seeds(root, program, env_id
     assert np.mean(returns) >= threshold, returns
 
 
+def test_the_fuzzy_lander_lands_at_least_as_well_as_the_heuristic(root):
+    # Issue 16's target, on the test's 20 seeds (docs/python.md has the 100).
+    from gymnasium.envs.box2d.lunar_lander import heuristic
+
+    prog, header = load(root / "programs/gym/lunar_lander_continuous.tr")
+    assert prog.mode == "fuzzy"
+    env = gym.make(header.env)
+    policy = Policy.for_env(prog, env, header)
+    ours = [run_episode(env, policy, seed=s)[0] for s in range(20)]
+    theirs = []
+    for s in range(20):
+        observation, _ = env.reset(seed=s)
+        total, done = 0.0, False
+        while not done:
+            observation, reward, terminated, truncated, _ = env.step(
+                heuristic(env.unwrapped, observation)
+            )
+            total += float(reward)
+            done = terminated or truncated
+        theirs.append(total)
+    env.close()
+    assert np.mean(ours) >= np.mean(theirs), (np.mean(ours), np.mean(theirs))
+
+
+def test_the_fuzzy_lander_blends_its_rules(root):
+    # "Fuzzy: blended engine commands": in flight, most steps' throttle and
+    # side engine are each blended from two or more of their graded rules.
+    prog, header = load(root / "programs/gym/lunar_lander_continuous.tr")
+    env = gym.make(header.env)
+    policy = Policy.for_env(prog, env, header)
+    flying = throttle = steer = 0
+    for seed in range(3):
+        observation, _ = env.reset(seed=seed)
+        policy.reset()
+        done = False
+        while not done:
+            action = policy(observation)
+            active = policy.controller.active
+            if "land.2" in active and "land.1" not in active:
+                flying += 1
+                blended = lambda seq: sum(  # noqa: E731
+                    1 for rule, a in active.items() if f"/{seq}." in rule and a > 0.05
+                ) >= 2
+                throttle += blended("throttle")
+                steer += blended("steer")
+            observation, _, terminated, truncated, _ = env.step(action)
+            done = terminated or truncated
+    env.close()
+    assert flying > 300
+    assert throttle / flying > 0.5 and steer / flying > 0.5, (flying, throttle, steer)
+
+
 def test_evaluate_prints_mean_std_and_length(root, tmp_path):
     chart = tmp_path / "returns.png"
     done = subprocess.run(
