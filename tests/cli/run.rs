@@ -725,9 +725,17 @@ fn a_missed_goal_says_when_rules_cancel_or_oscillate() {
         .collect();
     let switches = lead.windows(2).filter(|w| w[0] != w[1]).count();
     assert!(switches > 1000, "{switches}");
-    let oscillation = notes(&crisp.stderr)
-        .into_iter()
-        .find(|l| l.starts_with("note: oscillated"))
+    // The oscillation lasts to the end, so it is the first note, in place
+    // of "rule `dither.2` led the last 1 tick", which says nothing.
+    let crisp_notes = notes(&crisp.stderr);
+    assert!(
+        !crisp_notes.iter().any(|l| l.contains("led the last")),
+        "{}",
+        crisp.stderr
+    );
+    let oscillation = crisp_notes
+        .first()
+        .filter(|l| l.starts_with("note: oscillated"))
         .unwrap_or_else(|| panic!("{}", crisp.stderr));
     assert!(
         oscillation.starts_with(&format!(

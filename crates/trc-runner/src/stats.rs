@@ -304,7 +304,27 @@ impl Stats {
             }
         };
         let mut lines = Vec::new();
+        let oscillation = self
+            .oscillation()
+            .filter(|o| o.switches >= OSCILLATION_SWITCHES);
+        let oscillation_line = |o: &Oscillation| {
+            format!(
+                "oscillated between `{}` and `{}`: {} switches in ticks {}–{}",
+                id(o.a),
+                id(o.b),
+                o.switches,
+                o.stretch.start,
+                o.stretch.start + o.stretch.len - 1
+            )
+        };
+        // An oscillation that lasts to the end is what the end was: the
+        // rule that happened to lead the last swing ("led the last 1 tick")
+        // says nothing, so the oscillation comes first in its place.
+        let to_the_end = oscillation
+            .as_ref()
+            .filter(|o| o.stretch.start + o.stretch.len == self.ticks);
         match self.lead() {
+            _ if to_the_end.is_some() => lines.extend(to_the_end.map(oscillation_line)),
             Some((b, s)) => lines.push(format!(
                 "rule {} led the last {} (from tick {})",
                 rule(b),
@@ -360,17 +380,10 @@ impl Stats {
                 s.stretch.start + s.stretch.len - 1
             ));
         }
-        if let Some(o) = self.oscillation()
-            && o.switches >= OSCILLATION_SWITCHES
+        if to_the_end.is_none()
+            && let Some(o) = &oscillation
         {
-            lines.push(format!(
-                "oscillated between `{}` and `{}`: {} switches in ticks {}–{}",
-                id(o.a),
-                id(o.b),
-                o.switches,
-                o.stretch.start,
-                o.stretch.start + o.stretch.len - 1
-            ));
+            lines.push(oscillation_line(o));
         }
         lines
     }
