@@ -126,7 +126,12 @@ fn expressions(netlist: &Netlist) -> Vec<NodeId> {
     let computed = |g: NodeId| {
         matches!(
             netlist.nodes[g as usize],
-            Node::Unary(..) | Node::Binary(..) | Node::Select(_) | Node::Bound(_)
+            Node::Unary(..)
+                | Node::Binary(..)
+                | Node::Select(_)
+                | Node::Bound(_)
+                | Node::Age(_)
+                | Node::MemValue(_)
         )
     };
     for id in condition_nodes(netlist) {
@@ -251,6 +256,15 @@ fn conditions(out: &mut String, netlist: &Netlist, form: Form) {
                      label=\"next tick\", fontsize=7];",
                     activation(reg.block)
                 );
+                // A run-time argument's change makes a new instance: the
+                // register is reset (`Register::fresh`, CONTRACT-2 §5).
+                if let Some(fresh) = reg.fresh {
+                    let _ = writeln!(
+                        out,
+                        "  g{fresh} -> g{id} [style=dashed, color=darkorange, \
+                         constraint=false, label=\"resets\", fontsize=7];"
+                    );
+                }
                 continue;
             }
             Node::Mem(m) => {

@@ -107,6 +107,23 @@ fn write(netlist: &Netlist, id: NodeId, out: &mut String, depth: usize) {
         Node::Bound(b) => {
             let _ = write!(out, "held{b}");
         }
+        // State (CONTRACT-2 §5): how long the register's rule has been
+        // chosen, and a numeric memory by its name.
+        Node::Age(r) => match netlist.registers.get(r as usize) {
+            Some(reg) => {
+                let block = &netlist.blocks[reg.block as usize];
+                let _ = write!(out, "age({})", netlist.block_id(block));
+            }
+            None => {
+                let _ = write!(out, "Age({r})");
+            }
+        },
+        Node::MemValue(m) => match netlist.memory.get(m as usize) {
+            Some(mem) => out.push_str(&mem.name),
+            None => {
+                let _ = write!(out, "MemValue({m})");
+            }
+        },
         // A variable bound by a row chain (CONTRACT-2 §6): its name.
         Node::Select(sel) => match netlist.tables.selectors.get(sel as usize) {
             Some(sel) => out.push_str(&sel.name),

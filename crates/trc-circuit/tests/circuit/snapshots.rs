@@ -25,11 +25,44 @@ fn check(dir: &str, path: &Path) {
         .file_stem()
         .and_then(|s| s.to_str())
         .expect("file stem");
+    for form in [Form::Eisa, Form::Naive] {
+        let text = dot(&netlist, form);
+        let missing = undeclared(&text);
+        assert!(
+            missing.is_empty(),
+            "{}: edges reach nodes the diagram never declares, which Graphviz draws as bare \
+             ellipses named after the id: {missing:?}",
+            path.display()
+        );
+    }
     insta::with_settings!({ snapshot_suffix => format!("{dir}_{stem}"), prepend_module_to_snapshot => false }, {
         insta::assert_snapshot!("eisa", dot(&netlist, Form::Eisa));
         insta::assert_snapshot!("naive", dot(&netlist, Form::Naive));
         insta::assert_snapshot!("stats", stats(&netlist).to_table());
     });
+}
+
+/// The ends of `a -> b` edges (ports such as `b4:a` taken off) that no
+/// `id [...]` line declares.
+fn undeclared(text: &str) -> Vec<String> {
+    let mut declared = std::collections::HashSet::new();
+    let mut ends = Vec::new();
+    for line in text.lines().map(str::trim) {
+        if let Some((from, rest)) = line.split_once(" -> ") {
+            let to = rest.split([' ', ';']).next().unwrap_or("");
+            for end in [from, to] {
+                ends.push(end.split(':').next().unwrap_or(end).to_string());
+            }
+        } else if let Some((id, _)) = line.split_once(" [")
+            && !id.contains(' ')
+        {
+            declared.insert(id.to_string());
+        }
+    }
+    ends.retain(|e| !declared.contains(e));
+    ends.sort();
+    ends.dedup();
+    ends
 }
 
 #[test]
