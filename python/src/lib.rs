@@ -22,7 +22,7 @@ use pyo3::types::{PyBool, PyDict, PyList, PyMapping, PyString};
 use serde_json::Value;
 use trc_diagnostics::{Diagnostic, offset_of};
 use trc_eval::{Blend, Engine, EvalOptions, Mode, State, TNorm};
-use trc_ir::{FieldKind, Input, InputKind, NameCodes, Netlist};
+use trc_ir::{FieldKind, Input, InputKind, NameCodes, Netlist, Table};
 
 create_exception!(trc, TrcError, PyException, "Base class of trc's errors.");
 create_exception!(
@@ -242,9 +242,35 @@ impl Program {
 /// for it, for the rows reader every host shares
 /// ([`trc_ir::rows::read_rows`]): lists, tuples and other iterables are
 /// arrays, mappings objects, `str` strings, numbers numbers (`bool`s too,
-/// which no field takes). `depth` bounds the nesting read: a table is
-/// rows of cells, so anything deeper is shown, not read.
-fn to_json(value: &Bound<'_, PyAny>, depth: usize) -> PyResult<Value> {
+/// which no field takes), `None` null. What JSON cannot say is refused
+/// here in the reader's words (E0309, E0311, E0312): a NaN or infinite
+/// cell, a cell that is itself a list or a dict, an object of another kind
+/// (each used to become its text, which a `name` field took).
+fn table_json(value: &Bound<'_, PyAny>, table: &Table) -> PyResult<Value> {
+    to_json(value, table, At::Table)
+}
+
+/// Where [`to_json`] is in a table's value.
+#[derive(Clone, Copy)]
+enum At {
+    Table,
+    Row(usize),
+    /// Row, and the field the cell is for if the row has one there.
+    Cell(usize, Option<usize>),
+}
+
+fn rows_error(e: trc_ir::rows::RowsError) -> PyErr {
+    input_error(
+        Diagnostic::error(e.message)
+            .with_code(e.code)
+            .with_help(e.help),
+    )
+}
+
+fn to_json(value: &Bound<'_, PyAny>, table: &Table, at: At) -> PyResult<Value> {
+    if value.is_none() {
+        return Ok(Value::Null);
+    }
     if value.is_instance_of::<PyBool>() {
         return Ok(Value::Bool(value.extract()?));
     }
@@ -252,12 +278,49 @@ fn to_json(value: &Bound<'_, PyAny>, depth: usize) -> PyResult<Value> {
         return Ok(Value::String(s.to_str()?.to_string()));
     }
     if let Ok(x) = value.extract::<f64>() {
-        // Not JSON: shown as the text Python prints, which no field takes.
-        return Ok(serde_json::Number::from_f64(x)
-            .map_or_else(|| Value::String(x.to_string()), Value::Number));
+        return match (serde_json::Number::from_f64(x), at) {
+            (Some(n), _) => Ok(Value::Number(n)),
+            (None, At::Cell(row, Some(f))) => Err(rows_error(trc_ir::rows::wrong_cell(
+                table,
+                row,
+                f,
+                &x.to_string(),
+            ))),
+            // A row or a table that is a NaN, or a cell where the row has
+            // no field: null, which the reader refuses in its own words.
+            (None, _) => Ok(Value::Null),
+        };
     }
-    if depth >= 2 {
-        return Ok(Value::String(value.repr()?.to_string()));
+    let kind = || {
+        value
+            .get_type()
+            .name()
+            .map_or_else(|_| "this".into(), |n| n.to_string())
+    };
+    let refused = |code: &'static str, message: String| {
+        input_error(
+            Diagnostic::error(message)
+                .with_code(code)
+                .with_help("a table is a list of rows, each a list of cells or a dict"),
+        )
+    };
+    if let At::Cell(row, f) = at {
+        return Err(match f {
+            Some(f) => rows_error(trc_ir::rows::wrong_cell(
+                table,
+                row,
+                f,
+                &format!("a {}", kind()),
+            )),
+            None => refused(
+                "E0311",
+                format!(
+                    "row {row} of table `{}` has a {} where no field is",
+                    table.name,
+                    kind()
+                ),
+            ),
+        });
     }
     if let Ok(map) = value.cast::<PyMapping>() {
         let mut out = serde_json::Map::new();
@@ -267,18 +330,44 @@ fn to_json(value: &Bound<'_, PyAny>, depth: usize) -> PyResult<Value> {
                 Ok(s) => s.to_str()?.to_string(),
                 Err(_) => k.str()?.to_string(),
             };
-            out.insert(key, to_json(&v, depth + 1)?);
+            let inner = match at {
+                At::Row(row) => At::Cell(row, table.fields.iter().position(|f| f.name == key)),
+                _ => At::Row(0),
+            };
+            out.insert(key, to_json(&v, table, inner)?);
         }
         return Ok(Value::Object(out));
     }
     if let Ok(items) = value.try_iter() {
         let mut out = Vec::new();
-        for item in items {
-            out.push(to_json(&item?, depth + 1)?);
+        for (j, item) in items.enumerate() {
+            let inner = match at {
+                At::Table => At::Row(j),
+                At::Row(row) => At::Cell(row, (j < table.fields.len()).then_some(j)),
+                At::Cell(..) => unreachable!("a cell returned above"),
+            };
+            out.push(to_json(&item?, table, inner)?);
         }
         return Ok(Value::Array(out));
     }
-    Ok(Value::String(value.repr()?.to_string()))
+    Err(match at {
+        At::Table => refused(
+            "E0309",
+            format!(
+                "table `{}` must be a list of rows, not a {}",
+                table.name,
+                kind()
+            ),
+        ),
+        _ => refused(
+            "E0311",
+            format!(
+                "a row of table `{}` must be a list or a dict, not a {}",
+                table.name,
+                kind()
+            ),
+        ),
+    })
 }
 
 #[pymethods]
@@ -506,7 +595,7 @@ impl Controller {
         let mut by_rows = vec![false; netlist.tables.tables.len()];
         for (t, table) in netlist.tables.tables.iter().enumerate() {
             let rows = match percepts.get_item(table.name.as_str()) {
-                Ok(v) => Some(to_json(&v, 0)?),
+                Ok(v) => Some(table_json(&v, table)?),
                 Err(e) if e.is_instance_of::<pyo3::exceptions::PyKeyError>(py) => None,
                 Err(e) => return Err(e),
             };
@@ -521,15 +610,8 @@ impl Controller {
                 }
             }
             let Inner { inputs, names, .. } = &mut *inner;
-            trc_ir::rows::read_rows(table, &netlist.tables, rows.as_ref(), inputs, names).map_err(
-                |e| {
-                    input_error(
-                        Diagnostic::error(e.message)
-                            .with_code(e.code)
-                            .with_help(e.help),
-                    )
-                },
-            )?;
+            trc_ir::rows::read_rows(table, &netlist.tables, rows.as_ref(), inputs, names)
+                .map_err(rows_error)?;
             by_rows[t] = true;
         }
         let filled = |k: usize| self.table_of[k].is_some_and(|t| by_rows[t as usize]);

@@ -156,8 +156,20 @@ def test_too_many_rows_is_the_clis_frame_error():
         (
             [["can", float("nan"), "left"]],
             "E0312",
-            "field `dist` of row 0 of table `see` must be a finite number",
+            "field `dist` of row 0 of table `see` must be a finite number, found NaN",
         ),
+        # What JSON cannot say is refused too, not taken as its text.
+        (
+            [["can", 1, float("inf")]],
+            "E0312",
+            'field `dir` of row 0 of table `see` must be one of "left", "centre", "right", found inf',
+        ),
+        (
+            [["can", [1], "left"]],
+            "E0312",
+            "field `dist` of row 0 of table `see` must be a finite number, found a list",
+        ),
+        ([["can", 1, "left"], None], "E0311", "row 1 of table `see` is null, not an array or an object"),
     ],
 )
 def test_rows_of_the_wrong_shape_are_the_clis_frame_errors(see, code, text):
@@ -165,6 +177,16 @@ def test_rows_of_the_wrong_shape_are_the_clis_frame_errors(see, code, text):
     with pytest.raises(trc.InputError) as e:
         ctl.step({"see": see, "holding": []})
     assert f"error[{code}]: {text}" in str(e.value)
+
+
+@pytest.mark.parametrize("cell, found", [(float("nan"), "NaN"), (None, "null"), (object(), "a object")])
+def test_a_name_field_takes_only_strings(cell, found):
+    # NaN, None and other objects became their text ("NaN", "None"), which a
+    # `name` field took as a bar's name.
+    ctl = trc.compile_source(BARS).controller()
+    with pytest.raises(trc.InputError) as e:
+        ctl.step({"bar": [[cell, 1.0]]})
+    assert f"must be a string, found {found}" in str(e.value)
 
 
 def test_a_missing_table_is_named():

@@ -172,32 +172,37 @@ pub fn read_rows(
             }
             .and_then(|c| field.code(c, tables, names));
             let Some(v) = v else {
-                let want = match &field.kind {
-                    FieldKind::Number => "a finite number".to_string(),
-                    FieldKind::Name => "a string".to_string(),
-                    FieldKind::Enum(names) => {
-                        let quoted: Vec<String> =
-                            names.iter().map(|n| format!("\"{n}\"")).collect();
-                        format!("one of {}", quoted.join(", "))
-                    }
-                };
-                return Err(error(
-                    "E0312",
-                    format!(
-                        "field `{}` of row {slot} of table `{}` must be {want}, found {}",
-                        field.name,
-                        table.name,
-                        short_json(cell)
-                    ),
-                    format!("give `{}` {want}", field.name),
-                    "in this table",
-                ));
+                return Err(wrong_cell(table, slot, f, &short_json(cell)));
             };
             values[table.field_input(slot, f)] = v;
         }
         values[table.present[slot] as usize] = 1.0;
     }
     Ok(())
+}
+
+/// E0312: field `f` of row `slot` holds what `found` shows, which the
+/// field does not take. Public for a host whose cells can hold what JSON
+/// cannot say (Python's NaN), so that it refuses them in the same words.
+pub fn wrong_cell(table: &Table, slot: usize, f: usize, found: &str) -> RowsError {
+    let field = &table.fields[f];
+    let want = match &field.kind {
+        FieldKind::Number => "a finite number".to_string(),
+        FieldKind::Name => "a string".to_string(),
+        FieldKind::Enum(names) => {
+            let quoted: Vec<String> = names.iter().map(|n| format!("\"{n}\"")).collect();
+            format!("one of {}", quoted.join(", "))
+        }
+    };
+    RowsError {
+        code: "E0312",
+        message: format!(
+            "field `{}` of row {slot} of table `{}` must be {want}, found {found}",
+            field.name, table.name
+        ),
+        help: format!("give `{}` {want}", field.name),
+        label: "in this table",
+    }
 }
 
 /// A JSON value as an error shows it, cut to a readable length.
