@@ -35,6 +35,26 @@ def test_an_unknown_header_key_is_an_error():
         read_header("// gym.obs: a, b\n")
 
 
+@pytest.mark.parametrize(
+    "line, message",
+    [
+        ("// gym.mode: fuzy", ":2: `gym.mode: fuzy`: the mode is one of crisp, fuzzy; did you mean `fuzzy`?"),
+        ("// gym.cut: abc", ":2: `gym.cut: abc`: the cut is a number in (0, 1]"),
+        ("// gym.blend: mean", ":2: `gym.blend: mean`: the blend is one of sum, average, max"),
+    ],
+)
+def test_a_bad_header_value_is_located(tmp_path, line, message):
+    program = tmp_path / "p.tr"
+    program.write_text(f"// gym.env: CartPole-v1\n{line}\nmain seq s {{ true -> go; }}\n")
+    with pytest.raises(ValueError) as e:
+        load(program)
+    assert str(e.value) == f"{program}{message}"
+    # An option given by the caller wins over the header's, bad or not.
+    key = line.split(".")[1].split(":")[0]
+    value = {"mode": "crisp", "cut": 0.5, "blend": "sum"}[key]
+    assert load(program, **{key: value})[0] is not None
+
+
 def test_load_takes_the_headers_mode_unless_overridden(root):
     prog, header = load(root / "programs/gym/lunar_lander_continuous.tr")
     assert prog.mode == "fuzzy" and header.env == "LunarLanderContinuous-v3"

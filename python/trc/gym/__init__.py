@@ -68,16 +68,19 @@ class Header:
     observation: Optional[list[str]] = None
     action: Optional[list[str]] = None
     options: dict[str, str] = field(default_factory=dict)
+    #: The line (from 1) each key was declared on, for messages.
+    lines: dict[str, int] = field(default_factory=dict)
 
 
 def read_header(text: str) -> Header:
     """The `// gym.KEY: VALUE` lines of a program's source, anywhere in it."""
     header = Header()
-    for line in text.splitlines():
+    for number, line in enumerate(text.splitlines(), start=1):
         m = _HEADER_LINE.match(line)
         if not m:
             continue
         key, value = m.group(1), m.group(2)
+        header.lines[key] = number
         if key == "env":
             header.env = value
         elif key in ("observation", "action"):
@@ -98,11 +101,35 @@ def load(path: Union[str, os.PathLike], **options: Any) -> tuple[trc.Program, He
     overridden by `options` (those that are not None)."""
     with open(path, encoding="utf-8") as f:
         header = read_header(f.read())
-    merged: dict[str, Any] = dict(header.options)
-    if "cut" in merged:
-        merged["cut"] = float(merged["cut"])
+    merged: dict[str, Any] = {}
+    for key, value in header.options.items():
+        if options.get(key) is not None:
+            continue
+        # A bad value is said where it was written, as the CLI locates
+        # errors: `PROGRAM:LINE: gym.KEY: ...`.
+        where = f"{os.fspath(path)}:{header.lines.get(key, 1)}: `gym.{key}: {value}`"
+        if key == "cut":
+            try:
+                merged[key] = float(value)
+            except ValueError:
+                raise ValueError(f"{where}: the cut is a number in (0, 1]") from None
+        elif value not in _CHOICES[key]:
+            raise ValueError(
+                f"{where}: the {key} is one of {', '.join(_CHOICES[key])}"
+                + _did_you_mean(value, _CHOICES[key])
+            )
+        else:
+            merged[key] = value
     merged.update({k: v for k, v in options.items() if v is not None})
     return trc.compile(path, **merged), header
+
+
+# The values trc.compile takes for each header option but the cut.
+_CHOICES = {
+    "mode": ("crisp", "fuzzy"),
+    "tnorm": ("min", "product", "lukasiewicz"),
+    "blend": ("sum", "average", "max"),
+}
 
 
 class Policy:
