@@ -1,7 +1,7 @@
 """Type stubs of the native module `trc._trc` (re-exported by `trc`)."""
 
 from os import PathLike
-from typing import Literal, Mapping, Sequence, TypedDict, Union
+from typing import Literal, Mapping, Sequence, TypedDict, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -45,6 +45,7 @@ class CompileWarning(UserWarning):
 class InputError(TrcError):
     """Percept values a step cannot take: missing, out of range or not finite."""
 
+@final
 class Program:
     """A compiled program: a netlist and the options it is evaluated with."""
 
@@ -72,6 +73,7 @@ class Program:
     def controller(self) -> Controller:
         """A controller with fresh state (memory, registers, timers)."""
 
+@final
 class Controller:
     """One running controller: an engine and its state."""
 
