@@ -49,9 +49,9 @@
 //! a match per run, never reached).
 
 use crate::eval::{
-    Blend, Engine, EvalOptions, Evaluator, Fault, Mode, State, TNorm, action_value, fault_capacity,
-    settle,
+    Blend, Engine, EvalOptions, Evaluator, Fault, Mode, TNorm, action_value, fault_capacity, settle,
 };
+use crate::state::State;
 use trc_ir::*;
 
 mod batched;

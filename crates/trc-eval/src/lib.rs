@@ -12,5 +12,6 @@ pub mod eval;
 pub mod fast;
 pub mod state;
 
-pub use eval::{Blend, Engine, EvalOptions, Evaluator, Fault, Mode, State, TNorm};
+pub use eval::{Blend, Engine, EvalOptions, Evaluator, Fault, Mode, TNorm};
 pub use fast::{ChainEngine, JitEngine, engine};
+pub use state::State;

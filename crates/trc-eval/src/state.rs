@@ -1,4 +1,6 @@
-//! CONTRACT-2 §5's steps 2 to 7 of a tick (`docs/netlist.md`, "State"):
+//! What survives a tick ([`State`], its slots' layout, a timed sequence's
+//! [`current_step`]) and CONTRACT-2 §5's steps 2 to 7 of a tick
+//! (`docs/netlist.md`, "State"):
 //! each register's step, which discrete calls fire, the activation each
 //! output acts with, the memory writes, the discrete outputs' previous
 //! values and the registers' update, then the held bindings of CONTRACT-2
@@ -24,8 +26,163 @@
 //! same state with the same code, which keeps its benchmark about walking a
 //! tree against running compiled code.
 
-use crate::eval::{P, REGISTER_SLOTS, START, STEP, STEP_START, State, current_step, held_at};
 use trc_ir::*;
+
+/// What survives from one tick to the next: the values CONTRACT-2 §5 keeps
+/// per rule (its activation on the previous tick, the start of its stretch,
+/// its step and the step's start), the memory registers, and each discrete
+/// output's previous value.
+///
+/// The state is a value of its own, not part of an engine, so that one
+/// set-up can drive several controllers, a controller can be restarted by a
+/// fresh state, and a run can be replayed from a saved one. Its buffers
+/// have a fixed size, taken from the netlist when it is created, so that a
+/// step never allocates. A stateless netlist's state is empty.
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    /// [`REGISTER_SLOTS`] per register, then one per memory, then one per
+    /// discrete action output.
+    slots: Box<[f64]>,
+    /// Where the memory starts in `slots`, and how many there are.
+    memory: (usize, usize),
+}
+
+/// The slots of one register: `p`, the stretch's start, the step, the step's start.
+pub const REGISTER_SLOTS: usize = 4;
+/// Offsets within a register's slots.
+pub(crate) const P: usize = 0;
+pub(crate) const START: usize = 1;
+pub(crate) const STEP: usize = 2;
+pub(crate) const STEP_START: usize = 3;
+
+impl State {
+    /// The state before the first tick, sized for `netlist`: no rule was
+    /// chosen, no stretch or step has started (NaN, so that an age is NaN and
+    /// `age < D` false), every memory at its declared value.
+    pub fn new(netlist: &Netlist) -> State {
+        let mut slots = vec![0.0; state_slots(netlist)];
+        for r in slots[..REGISTER_SLOTS * netlist.registers.len()].chunks_mut(REGISTER_SLOTS) {
+            r[START] = f64::NAN;
+            r[STEP_START] = f64::NAN;
+        }
+        let at = REGISTER_SLOTS * netlist.registers.len();
+        for (slot, m) in slots[at..].iter_mut().zip(&netlist.memory) {
+            *slot = m.init;
+        }
+        // Discrete outputs' previous values and held bindings: none yet.
+        for slot in &mut slots[at + netlist.memory.len()..] {
+            *slot = f64::NAN;
+        }
+        State {
+            slots: slots.into_boxed_slice(),
+            memory: (at, netlist.memory.len()),
+        }
+    }
+
+    /// Whether this state was made for a netlist of `netlist`'s layout.
+    pub fn fits(&self, netlist: &Netlist) -> bool {
+        self.slots.len() == state_slots(netlist)
+            && self.memory
+                == (
+                    REGISTER_SLOTS * netlist.registers.len(),
+                    netlist.memory.len(),
+                )
+    }
+
+    /// The memory registers, in [`Netlist::memory`] order: before a step,
+    /// the values that step reads; after it, the values its writes left.
+    pub fn memory(&self) -> &[f64] {
+        &self.slots[self.memory.0..self.memory.0 + self.memory.1]
+    }
+
+    /// All slots, for engines that keep the same state.
+    pub(crate) fn slots_mut(&mut self) -> &mut [f64] {
+        &mut self.slots
+    }
+
+    pub(crate) fn slots(&self) -> &[f64] {
+        &self.slots
+    }
+
+    /// Where the memory starts in the slots.
+    pub(crate) fn memory_start(&self) -> usize {
+        self.memory.0
+    }
+}
+
+/// Setting a state by hand, for analyses that evaluate one tick in a given
+/// situation (`trc check` confirms a counterexample that needs a rule held
+/// from the previous tick, or a memory value, by evaluating the circuit in
+/// that state). A run never needs them: its state comes from its ticks.
+impl State {
+    /// Register `r` as if its rule's activation on the previous tick were
+    /// `p` and its current stretch began at `start` (NaN: none), its
+    /// sequence at its first step, begun at `start`.
+    pub fn set_register(&mut self, r: trc_ir::RegisterId, p: f64, start: f64) {
+        let at = REGISTER_SLOTS * r as usize;
+        let slots = &mut self.slots[at..at + REGISTER_SLOTS];
+        slots[P] = p;
+        slots[START] = start;
+        slots[STEP] = 0.0;
+        slots[STEP_START] = start;
+    }
+
+    /// Memory register `m` (in [`Netlist::memory`] order) as `value`.
+    pub fn set_memory(&mut self, m: trc_ir::MemoryId, value: f64) {
+        self.slots[self.memory.0 + m as usize] = value;
+    }
+}
+
+/// How many persistent values `netlist` has: none without CONTRACT-2 §5's
+/// registers, memory and discrete actions.
+fn state_slots(netlist: &Netlist) -> usize {
+    held_at(netlist) + netlist.tables.held.len()
+}
+
+/// Where the held bindings (CONTRACT-2 §6) start in the state's slots:
+/// after the registers, the memory and the discrete outputs.
+pub(crate) fn held_at(netlist: &Netlist) -> usize {
+    REGISTER_SLOTS * netlist.registers.len()
+        + netlist.memory.len()
+        + netlist
+            .actions
+            .iter()
+            .filter(|a| a.discrete.is_some())
+            .count()
+}
+
+/// A register's current step this tick and whether it started on this
+/// tick: CONTRACT-2 §5's timed sequences. A rule that was not chosen on the
+/// previous tick (`p < 0.5`) starts at step 0; a chosen one moves to the
+/// next step on the first tick on which `now − step_start ≥` the current
+/// step's duration (the last step wraps to the first, unless it has no
+/// duration and persists).
+#[inline]
+pub fn current_step(
+    register: &Register,
+    slots: &[f64],
+    time: f64,
+    value: impl Fn(NodeId) -> f64,
+) -> (u32, bool) {
+    if slots[P] < 0.5 {
+        return (0, true);
+    }
+    let step = slots[STEP] as u32;
+    let Some(Some(d)) = register.steps.get(step as usize) else {
+        return (step, false);
+    };
+    if time - slots[STEP_START] >= value(*d) {
+        let next = step + 1;
+        let next = if next as usize >= register.steps.len() {
+            0
+        } else {
+            next
+        };
+        (next, true)
+    } else {
+        (step, false)
+    }
+}
 
 /// The scratch of steps 2 to 7, sized once for a netlist so that a tick
 /// never allocates.

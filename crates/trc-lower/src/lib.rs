@@ -4,6 +4,7 @@
 //! [`lower`] (instances, EISA blocks, hash-consed gates). The result is a
 //! [`Netlist`](trc_ir::Netlist); evaluating it is `trc-eval`'s job.
 
+pub mod items;
 pub mod lower;
 pub mod resolve;
 pub mod vars;

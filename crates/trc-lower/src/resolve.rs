@@ -14,49 +14,7 @@ use rustc_hash::FxHashMap;
 use trc_diagnostics::{Diagnostic, nearest_names, quote_list};
 use trc_syntax::ast::*;
 
-/// A definition the program names.
-#[derive(Debug, Clone, Copy)]
-pub enum ItemRef<'a> {
-    Pred(&'a PredDef),
-    Seq(&'a SeqDef),
-    Action(&'a ActionDecl),
-    Num(&'a NumDef),
-    Mem(&'a MemDecl),
-    Table(&'a TableDecl),
-}
-
-impl<'a> ItemRef<'a> {
-    fn params(self) -> &'a [Ident] {
-        match self {
-            ItemRef::Pred(p) => &p.params,
-            ItemRef::Seq(s) => &s.params,
-            ItemRef::Num(n) => &n.params,
-            ItemRef::Action(_) | ItemRef::Mem(_) | ItemRef::Table(_) => &[],
-        }
-    }
-
-    fn kind(self) -> &'static str {
-        match self {
-            ItemRef::Pred(_) => "predicate",
-            ItemRef::Seq(_) => "sequence",
-            ItemRef::Action(_) => "action",
-            ItemRef::Num(_) => "numeric expression",
-            ItemRef::Mem(_) => "memory",
-            ItemRef::Table(_) => "table",
-        }
-    }
-
-    fn name(self) -> &'a Ident {
-        match self {
-            ItemRef::Pred(p) => &p.name,
-            ItemRef::Seq(s) => &s.name,
-            ItemRef::Action(a) => &a.name,
-            ItemRef::Num(n) => &n.name,
-            ItemRef::Mem(m) => &m.name,
-            ItemRef::Table(t) => &t.name,
-        }
-    }
-}
+pub use crate::items::ItemRef;
 
 /// The functions of CONTRACT-2 §4 and how many arguments each takes
 /// (`None`: two or more).

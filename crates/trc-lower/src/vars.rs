@@ -15,7 +15,7 @@ use trc_diagnostics::{Diagnostic, Span, quote_list};
 use trc_ir::MAX_COMBINATIONS;
 use trc_syntax::ast::*;
 
-use crate::resolve::ItemRef;
+use crate::items::ItemRef;
 
 /// A variable: the binding atom (an index into [`RuleVars::atoms`]), the
 /// field of its table it takes, and that field's type.

@@ -56,11 +56,8 @@ use super::batched::Batched;
 use super::shape::partner;
 use super::{Blender, LukasiewiczNorm, MinNorm, ProductNorm, closure};
 use crate::dispatch;
-use crate::eval::{
-    EvalOptions, Fault, Mode, P, REGISTER_SLOTS, START, State, TNorm, contribution, fault_capacity,
-    held_at,
-};
-use crate::state::{Leaf, Persist};
+use crate::eval::{EvalOptions, Fault, Mode, TNorm, contribution, fault_capacity};
+use crate::state::{Leaf, P, Persist, REGISTER_SLOTS, START, State, held_at};
 use trc_ir::*;
 
 /// The state's side of a fast engine for a stateful netlist.

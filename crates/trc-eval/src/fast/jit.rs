@@ -2140,7 +2140,7 @@ impl<'a, 'f> Emit<'a, 'f> {
     /// dependency chain across ticks, and a tick took twice as long).
     /// Crisp, `a` is 1 when `chosen` and +0 otherwise, stored as literals.
     fn end_register(&mut self, base: u32, a: Value, chosen: Value) {
-        use crate::eval::{P, START, STEP, STEP_START};
+        use crate::state::{P, START, STEP, STEP_START};
         let flags = MemFlagsData::trusted();
         let out = self.params[3];
         let slots = self
