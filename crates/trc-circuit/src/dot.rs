@@ -58,6 +58,7 @@ pub fn dot(netlist: &Netlist, form: Form) -> String {
         }
     }
     actions(&mut out, netlist, form);
+    registers(&mut out, netlist, form);
     channels(&mut out, netlist);
     out.push_str("}\n");
     out
@@ -354,6 +355,70 @@ fn conditions(out: &mut String, netlist: &Netlist, form: Form) {
     }
 }
 
+/// The registers no condition reads (CONTRACT-2 §5): a timed sequence's,
+/// which selects the outputs of its current step, and a discrete action's
+/// or a memory write's, which fires them once as its rule becomes chosen.
+/// Each is the register box the conditions draw for a held rule (`Held`),
+/// with the same feedback edge, and an edge to each output it gates.
+fn registers(out: &mut String, netlist: &Netlist, form: Form) {
+    let mut read = vec![false; netlist.registers.len()];
+    for id in condition_nodes(netlist) {
+        if let Node::Held(r) = netlist.nodes[id as usize] {
+            read[r as usize] = true;
+        }
+    }
+    for (r, reg) in netlist.registers.iter().enumerate() {
+        if read[r] {
+            continue;
+        }
+        let block = &netlist.blocks[reg.block as usize];
+        let what = if reg.steps.is_empty() {
+            "REG p"
+        } else {
+            "REG p, step"
+        };
+        let _ = writeln!(
+            out,
+            "  r{r} [label={}, shape=box3d, style=filled, fillcolor=lightyellow, fontsize=8];",
+            quote(&format!("{what}\n{}", netlist.block_id(block)))
+        );
+        let from = match form {
+            Form::Eisa => format!("b{}:a", reg.block),
+            Form::Naive => format!("and{}", reg.block),
+        };
+        // Ranked (unlike a held rule's feedback, which runs back up to the
+        // conditions): the register sits between its rule and the outputs
+        // it gates, and Graphviz cannot route an unranked edge between a
+        // record and its neighbour.
+        let _ = writeln!(
+            out,
+            "  {from} -> r{r} [style=dashed, color=darkorange, label=\"next tick\", fontsize=7];"
+        );
+        if let Some(fresh) = reg.fresh {
+            let _ = writeln!(
+                out,
+                "  g{fresh} -> r{r} [style=dashed, color=darkorange, label=\"resets\", \
+                 fontsize=7];"
+            );
+        }
+        for (j, a) in netlist.actions.iter().enumerate() {
+            if a.block != reg.block {
+                continue;
+            }
+            let label = match (a.step, a.discrete) {
+                (Some(k), _) => format!("step {}", k + 1),
+                (None, Some(_)) => "once".to_string(),
+                (None, None) => continue,
+            };
+            let _ = writeln!(
+                out,
+                "  r{r} -> a{j} [style=dashed, color=darkorange, label={}, fontsize=7];",
+                quote(&label)
+            );
+        }
+    }
+}
+
 /// The slots of combination `k` of a chain over `atoms`, the first atom
 /// outermost: `see[1] holding[0]`.
 fn combination(netlist: &Netlist, atoms: &[u32], k: usize) -> String {
@@ -436,14 +501,32 @@ fn eisa_instance(out: &mut String, netlist: &Netlist, k: usize, inst: &Instance)
         None => "enable".to_string(),
         Some(c) => format!("b{c}:a:s"),
     };
-    let mut prev = enable;
+    // `commit_while` gates the first Enable: the instance's Enable reaches
+    // the first block through that gate, which a committed rule's hold
+    // turns off.
+    let mut prev = match crate::gated_enable(netlist, inst) {
+        Some(g) => {
+            // The gate reads the instance's Enable itself (folded away
+            // when it is the constant 1), so no edge from it is drawn.
+            let _ = writeln!(
+                out,
+                "  g{g} -> b{}:e:n [style=dashed, color=darkorange, label=\"commit\", \
+                 fontsize=7];",
+                inst.blocks[0]
+            );
+            String::new()
+        }
+        None => enable,
+    };
     for &b in &inst.blocks {
         let style = if prev.starts_with('b') && prev.ends_with(":q:s") {
             " [penwidth=1.5]"
         } else {
             " [style=dashed]"
         };
-        let _ = writeln!(out, "  {prev} -> b{b}:e:n{style};");
+        if !prev.is_empty() {
+            let _ = writeln!(out, "  {prev} -> b{b}:e:n{style};");
+        }
         prev = format!("b{b}:q:s");
     }
     for &b in &inst.blocks {
@@ -486,6 +569,12 @@ fn naive_instance(out: &mut String, netlist: &Netlist, k: usize, inst: &Instance
     let enable = match inst.caller {
         None => "enable".to_string(),
         Some(c) => format!("and{c}"),
+    };
+    // `commit_while`'s gate takes the Enable's place for every rule (each
+    // conjunction reads the instance's Enable, which the gate holds off).
+    let enable = match crate::gated_enable(netlist, inst) {
+        Some(g) => format!("g{g}"),
+        None => enable,
     };
     for (i, &b) in inst.blocks.iter().enumerate() {
         let k_src = source(netlist, netlist.blocks[b as usize].input);

@@ -46,7 +46,14 @@ pub(crate) fn condition_nodes(netlist: &Netlist) -> Vec<NodeId> {
     // The rules' conditions, and the gates that select a channel by an
     // enumerated variable (CONTRACT-2 §6).
     let roots = netlist.blocks.iter().map(|b| b.input);
-    for g in roots.chain(netlist.tables.gated.iter().map(|g| g.when)) {
+    let gates = netlist
+        .instances
+        .iter()
+        .filter_map(|i| gated_enable(netlist, i));
+    for g in roots
+        .chain(netlist.tables.gated.iter().map(|g| g.when))
+        .chain(gates)
+    {
         if let Some(u) = used.get_mut(g as usize) {
             *u = true;
         }
@@ -62,6 +69,14 @@ pub(crate) fn condition_nodes(netlist: &Netlist) -> Vec<NodeId> {
     (0..netlist.nodes.len() as NodeId)
         .filter(|&i| used[i as usize])
         .collect()
+}
+
+/// An instance's first Enable when it is not the instance's own Enable:
+/// `commit_while` (CONTRACT-2 §5) gates it, so that a committed rule below
+/// holds the rules above it off (`¬(C ∧ p)` of the committed rule).
+pub(crate) fn gated_enable(netlist: &Netlist, inst: &trc_ir::Instance) -> Option<NodeId> {
+    let first = netlist.blocks.get(*inst.blocks.first()? as usize)?;
+    (first.enable != inst.enable).then_some(first.enable)
 }
 
 /// The numeric gates (`Unary`, `Binary`) and numeric sources (`Num`,
