@@ -339,8 +339,14 @@ fn to_json(value: &Bound<'_, PyAny>, table: &Table, at: At) -> PyResult<Value> {
         return Ok(Value::Object(out));
     }
     if let Ok(items) = value.try_iter() {
+        // One more than fits is enough for the reader to refuse too many
+        // (E0310, E0311), and an endless iterable cannot hang the step.
+        let fits = match at {
+            At::Table => table.max as usize,
+            _ => table.fields.len(),
+        };
         let mut out = Vec::new();
-        for (j, item) in items.enumerate() {
+        for (j, item) in items.take(fits + 1).enumerate() {
             let inner = match at {
                 At::Table => At::Row(j),
                 At::Row(row) => At::Cell(row, (j < table.fields.len()).then_some(j)),

@@ -189,6 +189,14 @@ def test_a_name_field_takes_only_strings(cell, found):
     assert f"must be a string, found {found}" in str(e.value)
 
 
+def test_an_endless_table_is_too_many_rows_not_a_hang():
+    import itertools
+
+    ctl = trc.compile_source(BARS).controller()
+    with pytest.raises(trc.InputError, match="E0310"):
+        ctl.step({"bar": itertools.repeat(["a", 1.0])})
+
+
 def test_a_missing_table_is_named():
     ctl = trc.compile_source(COLLECT).controller()
     with pytest.raises(trc.InputError) as e:
