@@ -711,7 +711,16 @@ impl<'a> Builder<'a> {
                 input: k,
                 quelch,
                 activate,
-                condition: collapse_ws(&self.text[rule.cond.span.clone()]),
+                // Left of `->` as written, persistence included
+                // (`seen commit_while near`): a held rule's label and notes
+                // show what holds it.
+                condition: collapse_ws(
+                    &self.text[rule.cond.span.start
+                        ..rule
+                            .persistence
+                            .as_ref()
+                            .map_or(rule.cond.span.end, |p| p.span.end)],
+                ),
                 action: action_text,
                 span: (rule.span.start, rule.span.end),
                 register,
