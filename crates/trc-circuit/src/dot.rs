@@ -48,7 +48,7 @@ pub fn dot(netlist: &Netlist, form: Form) -> String {
     out.push_str("  edge [fontname=\"Helvetica\", fontsize=9, arrowsize=0.6];\n");
 
     percepts(&mut out, netlist);
-    numbers(&mut out, netlist);
+    numbers(&mut out, netlist, form);
     conditions(&mut out, netlist, form);
     out.push_str("  enable [label=\"Enable 1\", shape=plaintext];\n");
     for (k, inst) in netlist.instances.iter().enumerate() {
@@ -156,7 +156,7 @@ fn expressions(netlist: &Netlist) -> Vec<NodeId> {
 /// computes, with an edge from every percept (and `now`) it reads: the
 /// arithmetic inside is one node, not a gate per operation, so that a
 /// diagram stays readable at its default size.
-fn numbers(out: &mut String, netlist: &Netlist) {
+fn numbers(out: &mut String, netlist: &Netlist, form: Form) {
     let exprs = expressions(netlist);
     if exprs.is_empty() {
         return;
@@ -205,6 +205,21 @@ fn numbers(out: &mut String, netlist: &Netlist) {
         sources.dedup();
         for from in sources {
             let _ = writeln!(out, "  {from} -> n{id};");
+        }
+        // A numeric memory (CONTRACT-2 §5), as a truth one's `MEM` box: a
+        // dashed edge from each rule that writes it, read the next tick.
+        if let Node::MemValue(m) = netlist.nodes[id as usize] {
+            for w in netlist.writes.iter().filter(|w| w.memory == m) {
+                let block = netlist.registers[w.register as usize].block;
+                let from = match form {
+                    Form::Eisa => format!("b{block}:a"),
+                    Form::Naive => format!("and{block}"),
+                };
+                let _ = writeln!(
+                    out,
+                    "  {from} -> n{id} [style=dashed, color=darkcyan, constraint=false];"
+                );
+            }
         }
     }
 }
