@@ -47,9 +47,12 @@ pub fn dot(netlist: &Netlist, form: Form) -> String {
     out.push_str("  node [fontname=\"Helvetica\", fontsize=10];\n");
     out.push_str("  edge [fontname=\"Helvetica\", fontsize=9, arrowsize=0.6];\n");
 
+    // Every gate a condition reads, in topological order: the expressions,
+    // the condition gates and the registers are each drawn from it.
+    let gates = condition_nodes(netlist);
     percepts(&mut out, netlist);
-    numbers(&mut out, netlist, form);
-    conditions(&mut out, netlist, form);
+    numbers(&mut out, netlist, &gates, form);
+    conditions(&mut out, netlist, &gates, form);
     out.push_str("  enable [label=\"Enable 1\", shape=plaintext];\n");
     for (k, inst) in netlist.instances.iter().enumerate() {
         match form {
@@ -58,7 +61,7 @@ pub fn dot(netlist: &Netlist, form: Form) -> String {
         }
     }
     actions(&mut out, netlist, form);
-    registers(&mut out, netlist, form);
+    registers(&mut out, netlist, &gates, form);
     channels(&mut out, netlist);
     out.push_str("}\n");
     out
@@ -122,7 +125,7 @@ fn number_text(netlist: &Netlist, id: NodeId) -> String {
 /// The maximal numeric sub-expressions: the computed numbers (not a bare
 /// percept, constant or `now`) that a comparison, a membership function or
 /// an action value reads, in index order.
-fn expressions(netlist: &Netlist) -> Vec<NodeId> {
+fn expressions(netlist: &Netlist, gates: &[NodeId]) -> Vec<NodeId> {
     let mut top = vec![false; netlist.nodes.len()];
     let computed = |g: NodeId| {
         matches!(
@@ -135,7 +138,7 @@ fn expressions(netlist: &Netlist) -> Vec<NodeId> {
                 | Node::MemValue(_)
         )
     };
-    for id in condition_nodes(netlist) {
+    for &id in gates {
         if let Node::Compare(..) | Node::MemberOf(..) = netlist.nodes[id as usize] {
             for op in netlist.nodes[id as usize].operands() {
                 top[op as usize] |= computed(op);
@@ -156,8 +159,8 @@ fn expressions(netlist: &Netlist) -> Vec<NodeId> {
 /// computes, with an edge from every percept (and `now`) it reads: the
 /// arithmetic inside is one node, not a gate per operation, so that a
 /// diagram stays readable at its default size.
-fn numbers(out: &mut String, netlist: &Netlist, form: Form) {
-    let exprs = expressions(netlist);
+fn numbers(out: &mut String, netlist: &Netlist, gates: &[NodeId], form: Form) {
+    let exprs = expressions(netlist, gates);
     if exprs.is_empty() {
         return;
     }
@@ -210,14 +213,10 @@ fn numbers(out: &mut String, netlist: &Netlist, form: Form) {
         // dashed edge from each rule that writes it, read the next tick.
         if let Node::MemValue(m) = netlist.nodes[id as usize] {
             for w in netlist.writes.iter().filter(|w| w.memory == m) {
-                let block = netlist.registers[w.register as usize].block;
-                let from = match form {
-                    Form::Eisa => format!("b{block}:a"),
-                    Form::Naive => format!("and{block}"),
-                };
                 let _ = writeln!(
                     out,
-                    "  {from} -> n{id} [style=dashed, color=darkcyan, constraint=false];"
+                    "  {} -> n{id} [style=dashed, color=darkcyan, constraint=false];",
+                    activation(form, netlist.registers[w.register as usize].block)
                 );
             }
         }
@@ -229,14 +228,18 @@ fn reads_now(netlist: &Netlist) -> bool {
     netlist.nodes.iter().any(|n| matches!(n, Node::Now))
 }
 
-fn conditions(out: &mut String, netlist: &Netlist, form: Form) {
-    // Where a register's feedback edge starts: the block's activation.
-    let activation = |b: trc_ir::BlockId| match form {
+/// Where a block's activation leaves it, as an edge's tail: the EISA
+/// record's A port, or the naive rule's conjunction.
+fn activation(form: Form, b: trc_ir::BlockId) -> String {
+    match form {
         Form::Eisa => format!("b{b}:a"),
         Form::Naive => format!("and{b}"),
-    };
+    }
+}
+
+fn conditions(out: &mut String, netlist: &Netlist, gates: &[NodeId], form: Form) {
     out.push_str("  // Condition gates\n");
-    for id in condition_nodes(netlist) {
+    for &id in gates {
         let node = &netlist.nodes[id as usize];
         let label = match *node {
             Node::Percept(_) => continue,
@@ -252,35 +255,11 @@ fn conditions(out: &mut String, netlist: &Netlist, form: Form) {
             | Node::Bound(_) => {
                 continue;
             }
-            // A register (CONTRACT-2 §5): a distinct shape, and the
-            // feedback edge from the activation it holds, drawn dashed and
-            // not ranked so that the diagram keeps flowing left to right.
+            // A register (CONTRACT-2 §5) a condition reads, among them;
+            // its feedback is not ranked, so that the diagram keeps flowing
+            // down while the edge runs back up.
             Node::Held(r) => {
-                let reg = &netlist.registers[r as usize];
-                let id_text = netlist
-                    .block_id(&netlist.blocks[reg.block as usize])
-                    .to_string();
-                let _ = writeln!(
-                    out,
-                    "  g{id} [label={}, shape=box3d, style=filled, fillcolor=lightyellow, \
-                     fontsize=8];",
-                    quote(&format!("REG p\n{id_text}"))
-                );
-                let _ = writeln!(
-                    out,
-                    "  {} -> g{id} [style=dashed, color=darkorange, constraint=false, \
-                     label=\"next tick\", fontsize=7];",
-                    activation(reg.block)
-                );
-                // A run-time argument's change makes a new instance: the
-                // register is reset (`Register::fresh`, CONTRACT-2 §5).
-                if let Some(fresh) = reg.fresh {
-                    let _ = writeln!(
-                        out,
-                        "  g{fresh} -> g{id} [style=dashed, color=darkorange, \
-                         constraint=false, label=\"resets\", fontsize=7];"
-                    );
-                }
+                register_box(out, netlist, form, &format!("g{id}"), r as usize, false);
                 continue;
             }
             Node::Mem(m) => {
@@ -295,7 +274,7 @@ fn conditions(out: &mut String, netlist: &Netlist, form: Form) {
                     let _ = writeln!(
                         out,
                         "  {} -> g{id} [style=dashed, color=darkcyan, constraint=false];",
-                        activation(netlist.registers[w.register as usize].block)
+                        activation(form, netlist.registers[w.register as usize].block)
                     );
                 }
                 continue;
@@ -371,66 +350,75 @@ fn conditions(out: &mut String, netlist: &Netlist, form: Form) {
 }
 
 /// The registers no condition reads (CONTRACT-2 §5): a timed sequence's,
-/// which selects the outputs of its current step, and a discrete action's
-/// or a memory write's, which fires them once as its rule becomes chosen.
-/// Each is the register box the conditions draw for a held rule (`Held`),
-/// with the same feedback edge, and an edge to each output it gates.
-fn registers(out: &mut String, netlist: &Netlist, form: Form) {
+/// a discrete action's or a memory write's, drawn below their rule (the
+/// feedback ranked: Graphviz cannot route an unranked edge between a record
+/// and its neighbour). A held rule's register is drawn with the conditions.
+fn registers(out: &mut String, netlist: &Netlist, gates: &[NodeId], form: Form) {
     let mut read = vec![false; netlist.registers.len()];
-    for id in condition_nodes(netlist) {
+    for &id in gates {
         if let Node::Held(r) = netlist.nodes[id as usize] {
             read[r as usize] = true;
         }
     }
-    for (r, reg) in netlist.registers.iter().enumerate() {
-        if read[r] {
+    for r in (0..netlist.registers.len()).filter(|&r| !read[r]) {
+        register_box(out, netlist, form, &format!("r{r}"), r, true);
+    }
+}
+
+/// Register `r` as node `name`: a 3-D box (`REG p`, `REG p, step` for a
+/// timed sequence) with its rule's id; the `next tick` feedback from the
+/// rule's activation (`ranked` or not); the `resets` edge from its fresh
+/// gate (a changed run-time argument makes a new instance,
+/// [`Register::fresh`](trc_ir::Register::fresh)); and an edge to each
+/// output it gates: a step's (`step K`) or a discrete one's (`once`).
+fn register_box(
+    out: &mut String,
+    netlist: &Netlist,
+    form: Form,
+    name: &str,
+    r: usize,
+    ranked: bool,
+) {
+    let reg = &netlist.registers[r];
+    let block = &netlist.blocks[reg.block as usize];
+    let what = if reg.steps.is_empty() {
+        "REG p"
+    } else {
+        "REG p, step"
+    };
+    let _ = writeln!(
+        out,
+        "  {name} [label={}, shape=box3d, style=filled, fillcolor=lightyellow, fontsize=8];",
+        quote(&format!("{what}\n{}", netlist.block_id(block)))
+    );
+    let constraint = if ranked { "" } else { " constraint=false," };
+    let _ = writeln!(
+        out,
+        "  {} -> {name} [style=dashed, color=darkorange,{constraint} label=\"next tick\", \
+         fontsize=7];",
+        activation(form, reg.block)
+    );
+    if let Some(fresh) = reg.fresh {
+        let _ = writeln!(
+            out,
+            "  g{fresh} -> {name} [style=dashed, color=darkorange,{constraint} \
+             label=\"resets\", fontsize=7];"
+        );
+    }
+    for (j, a) in netlist.actions.iter().enumerate() {
+        if a.block != reg.block {
             continue;
         }
-        let block = &netlist.blocks[reg.block as usize];
-        let what = if reg.steps.is_empty() {
-            "REG p"
-        } else {
-            "REG p, step"
+        let label = match (a.step, a.discrete) {
+            (Some(k), _) => format!("step {}", k + 1),
+            (None, Some(_)) => "once".to_string(),
+            (None, None) => continue,
         };
         let _ = writeln!(
             out,
-            "  r{r} [label={}, shape=box3d, style=filled, fillcolor=lightyellow, fontsize=8];",
-            quote(&format!("{what}\n{}", netlist.block_id(block)))
+            "  {name} -> a{j} [style=dashed, color=darkorange, label={}, fontsize=7];",
+            quote(&label)
         );
-        let from = match form {
-            Form::Eisa => format!("b{}:a", reg.block),
-            Form::Naive => format!("and{}", reg.block),
-        };
-        // Ranked (unlike a held rule's feedback, which runs back up to the
-        // conditions): the register sits between its rule and the outputs
-        // it gates, and Graphviz cannot route an unranked edge between a
-        // record and its neighbour.
-        let _ = writeln!(
-            out,
-            "  {from} -> r{r} [style=dashed, color=darkorange, label=\"next tick\", fontsize=7];"
-        );
-        if let Some(fresh) = reg.fresh {
-            let _ = writeln!(
-                out,
-                "  g{fresh} -> r{r} [style=dashed, color=darkorange, label=\"resets\", \
-                 fontsize=7];"
-            );
-        }
-        for (j, a) in netlist.actions.iter().enumerate() {
-            if a.block != reg.block {
-                continue;
-            }
-            let label = match (a.step, a.discrete) {
-                (Some(k), _) => format!("step {}", k + 1),
-                (None, Some(_)) => "once".to_string(),
-                (None, None) => continue,
-            };
-            let _ = writeln!(
-                out,
-                "  r{r} -> a{j} [style=dashed, color=darkorange, label={}, fontsize=7];",
-                quote(&label)
-            );
-        }
     }
 }
 
