@@ -88,7 +88,7 @@ pub enum Command {
     Bench(BenchArgs),
     /// Draw a run: the world map with the path coloured by rule, activations and commands.
     #[command(
-        after_help = "The picture is SVG, or PNG when OUT ends in `.png`; see docs/running.md.\n\n\
+        after_help = "The picture is SVG (OUT ending in `.svg`, or no extension) or PNG (`.png`); see docs/running.md.\n\n\
         Examples:\n  \
         trc run programs/bar_grab.tr --format jsonl > run.jsonl; trc plot run.jsonl -o run.svg\n  \
         trc run programs/bar_grab.tr --mode fuzzy --format none --plot fuzzy.png"
@@ -296,7 +296,7 @@ pub struct RunArgs {
     /// Do not print `trc check`'s warnings, nor why a run missed the goal.
     #[arg(short, long)]
     pub quiet: bool,
-    /// Also draw the run here, as `trc plot` does (SVG, or PNG for `.png`).
+    /// Also draw the run here, as `trc plot` does (SVG for `.svg`, PNG for `.png`).
     #[arg(long, value_name = "OUT.svg")]
     pub plot: Option<PathBuf>,
 }
@@ -305,8 +305,9 @@ pub struct RunArgs {
 pub struct PlotArgs {
     /// A trace written by `trc run --format jsonl`.
     pub trace: PathBuf,
-    /// The picture: SVG, or PNG when the name ends in `.png` (a file is written whole or
-    /// not at all; a symlink is followed; a FIFO or device is written into).
+    /// The picture: SVG (`.svg`, or no extension) or PNG (`.png`), another extension refused
+    /// (a file is written whole or not at all; a symlink is followed; a FIFO or device is
+    /// written into).
     #[arg(short, long, value_name = "OUT.svg")]
     pub output: PathBuf,
     /// The Botworld file the run used; default: the embedded world.

@@ -11,10 +11,10 @@ use trc_runner::{Environment, Runner, StateValue, Summary, Tick};
 
 use crate::cli::PlotArgs;
 use crate::failure::{CmdResult, Failure};
-use crate::program::{load_world, read_text, write_output_with};
+use crate::program::{check_output_dir, load_world, read_text, write_output_with};
 
 pub fn run(args: &PlotArgs) -> CmdResult {
-    is_png(&args.output)?;
+    check_picture(&args.output)?;
     let (world, _) = load_world(args.world.as_deref())?;
     let name = args.trace.display().to_string();
     let text = read_text(&args.trace)?;
@@ -25,21 +25,9 @@ pub fn run(args: &PlotArgs) -> CmdResult {
 
 /// Whether `out` names a PNG (`.png`) rather than an SVG (`.svg`, or no
 /// extension at all, as `/dev/stdout` has); any other extension is an
-/// error, said before a run rather than after it, since writing SVG under
-/// a `.pdf` or `.jpg` name would give a file no viewer opens as such.
-///
-/// A directory that is not there is said now too: `trc run --plot` would
-/// otherwise find out only after the whole run.
+/// error, since writing SVG under a `.pdf` or `.jpg` name would give a
+/// file no viewer opens as such.
 pub fn is_png(out: &Path) -> Result<bool, Failure> {
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty())
-        && !dir.is_dir()
-    {
-        return Err(Failure::message(format!(
-            "error: cannot write `{}`: there is no directory `{}`",
-            out.display(),
-            dir.display()
-        )));
-    }
     match out
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
@@ -53,6 +41,14 @@ pub fn is_png(out: &Path) -> Result<bool, Failure> {
             out.display()
         ))),
     }
+}
+
+/// What can be said of picture `out` before a run makes it: its format
+/// and its directory, so that `trc run --plot` does not find out only
+/// after the whole run.
+pub fn check_picture(out: &Path) -> Result<(), Failure> {
+    is_png(out)?;
+    check_output_dir(out)
 }
 
 /// Draws `trace` in `world` to `out`: PNG when its name ends in `.png`,

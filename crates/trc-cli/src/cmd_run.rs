@@ -10,7 +10,7 @@ use trc_runner::trace::{self, Format, Sink};
 use trc_runner::{BotworldEnvironment, End, Environment, Runner, Summary, Tick};
 
 use crate::cli::{RunArgs, TraceFormat};
-use crate::cmd_plot::{Recorder, Tee, is_png, write_picture};
+use crate::cmd_plot::{Recorder, Tee, check_picture, write_picture};
 use crate::failure::{CmdResult, Failure};
 use crate::program::{ignore_broken_pipe, load_and_warn, load_world, stderr_failed};
 
@@ -19,7 +19,7 @@ const NO_GOAL: u8 = 3;
 
 pub fn run(args: &RunArgs) -> CmdResult {
     if let Some(out) = &args.plot {
-        is_png(out)?;
+        check_picture(out)?;
     }
     let options = args.eval.options();
     let mut loaded = load_and_warn(

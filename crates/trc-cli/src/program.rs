@@ -206,15 +206,12 @@ fn write_file(
         .tempfile_in(dir)
         // tempfile names its own random file in the error: say what the
         // user can act on instead.
-        .map_err(|e| match std::fs::metadata(dir) {
-            Err(_) => std::io::Error::new(
-                e.kind(),
-                format!("there is no directory `{}`", dir.display()),
-            ),
-            Ok(_) => std::io::Error::new(
-                e.kind(),
-                format!("cannot create a file in `{}`: {}", dir.display(), e.kind()),
-            ),
+        .map_err(|e| {
+            let why = match std::fs::metadata(dir) {
+                Err(_) => no_directory(dir),
+                Ok(_) => format!("cannot create a file in `{}`: {}", dir.display(), e.kind()),
+            };
+            std::io::Error::new(e.kind(), why)
         })?;
     if let Some(meta) = &existing {
         // The replacement keeps the old file's mode exactly (the umask would
@@ -229,6 +226,23 @@ fn write_file(
     // On error the temporary file is dropped, which deletes it.
     tmp.persist(&target).map_err(|e| e.error)?;
     Ok(())
+}
+
+fn no_directory(dir: &Path) -> String {
+    format!("there is no directory `{}`", dir.display())
+}
+
+/// The error [`write_output`] would end with when `path`'s directory is
+/// not there, said before a long command rather than after it.
+pub fn check_output_dir(path: &Path) -> Result<(), Failure> {
+    match path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        Some(dir) if !dir.is_dir() => Err(Failure::message(format!(
+            "error: cannot write `{}`: {}",
+            path.display(),
+            no_directory(dir)
+        ))),
+        _ => Ok(()),
+    }
 }
 
 /// The path a chain of symlinks ends at (which need not exist yet).

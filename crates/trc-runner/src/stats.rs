@@ -323,16 +323,18 @@ impl Stats {
         let to_the_end = oscillation
             .as_ref()
             .filter(|o| o.stretch.start + o.stretch.len == self.ticks);
-        match self.lead() {
-            _ if to_the_end.is_some() => lines.extend(to_the_end.map(oscillation_line)),
-            Some((b, s)) => lines.push(format!(
+        match (to_the_end, self.lead()) {
+            (Some(o), _) => lines.push(oscillation_line(o)),
+            (None, Some((b, s))) => lines.push(format!(
                 "rule {} led the last {} (from tick {})",
                 rule(b),
                 ticks(s.len),
                 s.start
             )),
-            None if self.ticks > 0 => lines.push("no rule was active on the last tick".into()),
-            None => {}
+            (None, None) if self.ticks > 0 => {
+                lines.push("no rule was active on the last tick".into())
+            }
+            (None, None) => {}
         }
         if self.blocked_ticks > 0 {
             let mut by: Vec<(u64, usize)> = self
