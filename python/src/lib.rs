@@ -92,41 +92,82 @@ fn input_error(d: Diagnostic) -> PyErr {
     InputError::new_err(rendered("<step>", "", &[d]))
 }
 
-fn parse_options(mode: &str, tnorm: &str, blend: &str, cut: f64) -> PyResult<EvalOptions> {
-    let bad = |what: &str, given: &str, expected: &str| {
-        PyValueError::new_err(format!(
-            "unknown {what} `{given}`: expected one of {expected}"
-        ))
+/// The names each option takes, one table for `compile`'s keywords and for
+/// the gym header's values ([`check_option`]).
+const MODES: [(&str, Mode); 2] = [("crisp", Mode::Crisp), ("fuzzy", Mode::Fuzzy)];
+const TNORMS: [(&str, TNorm); 3] = [
+    ("min", TNorm::Min),
+    ("product", TNorm::Product),
+    ("lukasiewicz", TNorm::Lukasiewicz),
+];
+const BLENDS: [(&str, Blend); 3] = [
+    ("sum", Blend::Sum),
+    ("average", Blend::Average),
+    ("max", Blend::Max),
+];
+
+/// `given`'s entry of `table`, else a `ValueError` listing the names, with
+/// the nearest as the CLI suggests names.
+fn choose<T: Copy>(what: &str, given: &str, table: &[(&str, T)]) -> PyResult<T> {
+    if let Some(&(_, v)) = table.iter().find(|(name, _)| *name == given) {
+        return Ok(v);
+    }
+    let names: Vec<&str> = table.iter().map(|(name, _)| *name).collect();
+    let quoted: Vec<String> = names.iter().map(|n| format!("\"{n}\"")).collect();
+    let near = match trc_diagnostics::nearest_names(given, names.iter().copied()).first() {
+        Some(n) => format!("; did you mean `{n}`?"),
+        None => String::new(),
     };
-    let mode = match mode {
-        "crisp" => Mode::Crisp,
-        "fuzzy" => Mode::Fuzzy,
-        other => return Err(bad("mode", other, "\"crisp\", \"fuzzy\"")),
-    };
-    let tnorm = match tnorm {
-        "min" => TNorm::Min,
-        "product" => TNorm::Product,
-        "lukasiewicz" => TNorm::Lukasiewicz,
-        other => {
-            return Err(bad(
-                "T-norm",
-                other,
-                "\"min\", \"product\", \"lukasiewicz\"",
-            ));
-        }
-    };
-    let blend = match blend {
-        "sum" => Blend::Sum,
-        "average" => Blend::Average,
-        "max" => Blend::Max,
-        other => return Err(bad("blend", other, "\"sum\", \"average\", \"max\"")),
-    };
+    Err(PyValueError::new_err(format!(
+        "unknown {what} `{given}`: expected one of {}{near}",
+        quoted.join(", ")
+    )))
+}
+
+fn check_cut(cut: f64) -> PyResult<f64> {
     // The CLI's `--cut` range: 0 would make every truth value true.
     if !(cut > 0.0 && cut <= 1.0) {
         return Err(PyValueError::new_err(format!(
             "cut must lie in (0, 1], not {cut}"
         )));
     }
+    Ok(cut)
+}
+
+/// Whether `value` (text, as a program's `// gym.KEY:` header gives it) is
+/// one `compile` takes for option `key`: `None`, or the `ValueError`
+/// `compile` would raise. For `trc.gym`, which locates it in the header.
+#[pyfunction(name = "_check_option")]
+fn check_option(key: &str, value: &str) -> PyResult<()> {
+    match key {
+        "mode" => choose("mode", value, &MODES).map(drop),
+        "tnorm" => choose("T-norm", value, &TNORMS).map(drop),
+        "blend" => choose("blend", value, &BLENDS).map(drop),
+        "cut" => match value.parse::<f64>() {
+            Ok(cut) => check_cut(cut).map(drop),
+            Err(_) => Err(PyValueError::new_err(format!(
+                "cut must be a number in (0, 1], not `{value}`"
+            ))),
+        },
+        other => Err(PyValueError::new_err(format!("unknown option `{other}`"))),
+    }
+}
+
+/// Up to three of `known` nearest `name`, best first, as the CLI's "did you
+/// mean" hints rank them ([`trc_diagnostics::nearest_names`]).
+#[pyfunction(name = "_nearest_names")]
+fn nearest_names(name: &str, known: Vec<String>) -> Vec<String> {
+    trc_diagnostics::nearest_names(name, known.iter().map(String::as_str))
+        .into_iter()
+        .map(String::from)
+        .collect()
+}
+
+fn parse_options(mode: &str, tnorm: &str, blend: &str, cut: f64) -> PyResult<EvalOptions> {
+    let mode = choose("mode", mode, &MODES)?;
+    let tnorm = choose("T-norm", tnorm, &TNORMS)?;
+    let blend = choose("blend", blend, &BLENDS)?;
+    let cut = check_cut(cut)?;
     Ok(EvalOptions {
         mode,
         tnorm,
@@ -841,6 +882,8 @@ fn trc_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add_function(wrap_pyfunction!(compile, m)?)?;
     m.add_function(wrap_pyfunction!(compile_source, m)?)?;
+    m.add_function(wrap_pyfunction!(check_option, m)?)?;
+    m.add_function(wrap_pyfunction!(nearest_names, m)?)?;
     m.add_class::<Program>()?;
     m.add_class::<Controller>()?;
     m.add("TrcError", py.get_type::<TrcError>())?;

@@ -38,9 +38,17 @@ def test_an_unknown_header_key_is_an_error():
 @pytest.mark.parametrize(
     "line, message",
     [
-        ("// gym.mode: fuzy", ":2: `gym.mode: fuzy`: the mode is one of crisp, fuzzy; did you mean `fuzzy`?"),
-        ("// gym.cut: abc", ":2: `gym.cut: abc`: the cut is a number in (0, 1]"),
-        ("// gym.blend: mean", ":2: `gym.blend: mean`: the blend is one of sum, average, max"),
+        (
+            "// gym.mode: fuzy",
+            ':2: `gym.mode: fuzy`: unknown mode `fuzy`: expected one of "crisp", "fuzzy"; '
+            "did you mean `fuzzy`?",
+        ),
+        ("// gym.cut: abc", ":2: `gym.cut: abc`: cut must be a number in (0, 1], not `abc`"),
+        ("// gym.cut: 2", ":2: `gym.cut: 2`: cut must lie in (0, 1], not 2"),
+        (
+            "// gym.blend: mean",
+            ':2: `gym.blend: mean`: unknown blend `mean`: expected one of "sum", "average", "max"',
+        ),
     ],
 )
 def test_a_bad_header_value_is_located(tmp_path, line, message):
@@ -49,10 +57,10 @@ def test_a_bad_header_value_is_located(tmp_path, line, message):
     with pytest.raises(ValueError) as e:
         load(program)
     assert str(e.value) == f"{program}{message}"
-    # An option given by the caller wins over the header's, bad or not.
+    # An option given by the caller wins over the header's, bad or not:
+    # this loads.
     key = line.split(".")[1].split(":")[0]
-    value = {"mode": "crisp", "cut": 0.5, "blend": "sum"}[key]
-    assert load(program, **{key: value})[0] is not None
+    load(program, **{key: {"mode": "crisp", "cut": 0.5, "blend": "sum"}[key]})
 
 
 def test_load_takes_the_headers_mode_unless_overridden(root):
@@ -216,6 +224,11 @@ def test_the_fuzzy_lander_lands_at_least_as_well_as_the_heuristic(root):
     assert np.mean(ours) >= np.mean(theirs), (np.mean(ours), np.mean(theirs))
 
 
+def blended(active, seq):
+    """Whether two or more rules of sub-sequence `seq` are active (> 0.05)."""
+    return sum(1 for rule, a in active.items() if f"/{seq}." in rule and a > 0.05) >= 2
+
+
 def test_the_fuzzy_lander_blends_its_rules(root):
     # "Fuzzy: blended engine commands": in flight, most steps' throttle and
     # side engine are each blended from two or more of their graded rules.
@@ -232,11 +245,8 @@ def test_the_fuzzy_lander_blends_its_rules(root):
             active = policy.controller.active
             if "land.2" in active and "land.1" not in active:
                 flying += 1
-                blended = lambda seq: sum(  # noqa: E731
-                    1 for rule, a in active.items() if f"/{seq}." in rule and a > 0.05
-                ) >= 2
-                throttle += blended("throttle")
-                steer += blended("steer")
+                throttle += blended(active, "throttle")
+                steer += blended(active, "steer")
             observation, _, terminated, truncated, _ = env.step(action)
             done = terminated or truncated
     env.close()

@@ -125,3 +125,8 @@ def compile_source(
     name: str = "<string>",
 ) -> Program:
     """Compiles `.tr` source text; `name` is what messages call it."""
+
+# Private, for trc.gym: compile's check of one option's value given as
+# text (raises its ValueError), and the CLI's ranking of "did you mean".
+def _check_option(key: str, value: str) -> None: ...
+def _nearest_names(name: str, known: Sequence[str]) -> list[str]: ...

@@ -30,7 +30,6 @@ defaults `python -m trc.gym.evaluate` uses when the command line gives none.
 
 from __future__ import annotations
 
-import difflib
 import os
 import re
 import warnings
@@ -40,6 +39,7 @@ from typing import Any, Optional, Sequence, Union
 import numpy as np
 
 import trc
+from trc._trc import _check_option, _nearest_names
 
 __all__ = ["Header", "MappingWarning", "Policy", "read_header", "load"]
 
@@ -54,7 +54,8 @@ def _plural(n: int, word: str) -> str:
 
 
 def _did_you_mean(name: str, known: Sequence[str]) -> str:
-    close = difflib.get_close_matches(name, list(known), n=1, cutoff=0.75)
+    # Ranked as the CLI ranks its suggestions (trc_diagnostics::nearest_names).
+    close = _nearest_names(name, list(known))
     return f"; did you mean `{close[0]}`?" if close else ""
 
 _HEADER_LINE = re.compile(r"^\s*//+\s*gym\.(\w+)\s*:\s*(.*?)\s*$")
@@ -106,30 +107,15 @@ def load(path: Union[str, os.PathLike], **options: Any) -> tuple[trc.Program, He
         if options.get(key) is not None:
             continue
         # A bad value is said where it was written, as the CLI locates
-        # errors: `PROGRAM:LINE: gym.KEY: ...`.
-        where = f"{os.fspath(path)}:{header.lines.get(key, 1)}: `gym.{key}: {value}`"
-        if key == "cut":
-            try:
-                merged[key] = float(value)
-            except ValueError:
-                raise ValueError(f"{where}: the cut is a number in (0, 1]") from None
-        elif value not in _CHOICES[key]:
-            raise ValueError(
-                f"{where}: the {key} is one of {', '.join(_CHOICES[key])}"
-                + _did_you_mean(value, _CHOICES[key])
-            )
-        else:
-            merged[key] = value
+        # errors (`PROGRAM:LINE: gym.KEY: ...`), in compile's own words.
+        try:
+            _check_option(key, value)
+        except ValueError as e:
+            where = f"{os.fspath(path)}:{header.lines.get(key, 1)}: `gym.{key}: {value}`"
+            raise ValueError(f"{where}: {e}") from None
+        merged[key] = float(value) if key == "cut" else value
     merged.update({k: v for k, v in options.items() if v is not None})
     return trc.compile(path, **merged), header
-
-
-# The values trc.compile takes for each header option but the cut.
-_CHOICES = {
-    "mode": ("crisp", "fuzzy"),
-    "tnorm": ("min", "product", "lukasiewicz"),
-    "blend": ("sum", "average", "max"),
-}
 
 
 class Policy:
